@@ -1,0 +1,87 @@
+"""``railsweep`` command line.
+
+Every command takes Hydra-style ``key=value`` overrides (see ``conf/``) plus a few ``--flags``::
+
+    railsweep respond wave.path=rec.txt wave.format=text wave.units=m/s2 structure.feq=1.0
+    railsweep simulate vehicle=A speed_kmh=260 wave=sine wave.amplitude_gal=350 --plot run.png
+    railsweep plan preset=paper
+    railsweep run                       # the quick preset of all studies on a LocalCluster
+
+Bad input (unknown key, out-of-range value, broken wave file) prints one line and exits with
+code 2 before any work starts; ``--traceback`` shows the full Python traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable
+
+from sweep.config import describe_errors
+
+# command -> (module, function, one-line help). Each function takes (overrides, args) -> int,
+# and may provide ``<function>_arguments(parser)`` in the same module for extra flags.
+COMMANDS: dict[str, tuple[str, str, str]] = {
+    "respond": ("sweep.single", "respond_command", "one wave on one structure: response indices as JSON"),
+    "simulate": ("sweep.single", "simulate_command", "one vehicle-structure run: derailment and indices as JSON"),
+    "waves": ("sweep.single", "waves_command", "list the built-in waves"),
+    "config": ("sweep.single", "config_command", "print the resolved config for the given overrides"),
+}
+
+
+def _resolve(name: str) -> tuple[Callable, Callable | None]:
+    module, func, _ = COMMANDS[name]
+    mod = importlib.import_module(module)
+    return getattr(mod, func), getattr(mod, f"{func}_arguments", None)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one sub-command per entry in :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(
+        prog="railsweep",
+        description="Seismic running safety of railway vehicles on nonlinear structures.",
+    )
+    from sweep import __version__
+
+    parser.add_argument("--version", action="version", version=f"railsweep {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (_, _, helptext) in COMMANDS.items():
+        p = sub.add_parser(name, help=helptext, description=helptext)
+        p.add_argument("overrides", nargs="*", help="Hydra-style key=value overrides")
+        p.add_argument("--traceback", action="store_true", help="show full tracebacks on errors")
+        try:
+            _, extra = _resolve(name)
+        except ModuleNotFoundError:
+            continue
+        if extra is not None:
+            extra(p)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``railsweep`` console script."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:
+        argv = ["run"] if "run" in COMMANDS else ["--help"]
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    func, _ = _resolve(args.command)
+    try:
+        return int(func(list(args.overrides), args) or 0)
+    except describe_errors() as exc:
+        if args.traceback:
+            raise
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        print(f"railsweep {args.command}: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"railsweep {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
