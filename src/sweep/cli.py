@@ -24,7 +24,7 @@ from sweep.config import describe_errors
 # and may provide ``<function>_arguments(parser)`` in the same module for extra flags.
 COMMANDS: dict[str, tuple[str, str, str]] = {
     "respond": ("sweep.single", "respond_command", "one wave on one structure: response indices as JSON"),
-    "simulate": ("sweep.single", "simulate_command", "one vehicle-structure run: derailment and indices as JSON"),
+    "simulate": ("sweep.single", "simulate_command", "one vehicle-structure run: derailment, indices (JSON)"),
     "waves": ("sweep.single", "waves_command", "list the built-in waves"),
     "config": ("sweep.single", "config_command", "print the resolved config for the given overrides"),
 }

@@ -66,7 +66,7 @@ class SolverSpec:
 # top-level scalar keys: name -> (type, default, help)
 SCALARS: dict[str, tuple[Any, Any, str]] = {
     "speed_kmh": (float, 260.0, "train speed [km/h]"),
-    "out": (typing.Optional[str], None, "output folder; default results/<preset>"),  # noqa: UP007
+    "out": (typing.Optional[str], None, "output folder; default results/<preset>"),
     "rigid_track": (bool, False, "no structure under the track (differential-displacement runs)"),
 }
 

@@ -103,7 +103,7 @@ def simulate_command(overrides: list[str], args: argparse.Namespace) -> int:
 
 def simulate_command_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--netcdf", type=Path, help="write the time histories to this NetCDF file")
-    parser.add_argument("--plot", type=Path, help="write wheel lateral displacement, lift and body roll to this PNG")
+    parser.add_argument("--plot", type=Path, help="write wheel lateral, lift and body roll (PNG)")
 
 
 def waves_command(overrides: list[str], args: argparse.Namespace) -> int:

@@ -1,0 +1,60 @@
+"""Config tree: every group composes, bad input fails at compose time with one line."""
+
+import pytest
+
+from models.params import ParameterError
+from sweep.config import GROUPS, ConfigError, compose, group_options, schemas
+
+
+def _all_group_options():
+    for group in schemas():
+        for option in group_options(group):
+            yield group, option
+
+
+@pytest.mark.parametrize("group, option", list(_all_group_options()))
+def test_every_group_option_composes(group, option):
+    cfg = compose([f"{group}={option}"])
+    assert cfg.choices[group] == option
+    assert isinstance(getattr(cfg, group), schemas()[group])
+
+
+def test_every_registered_group_is_built_and_has_options():
+    missing = [g for g in GROUPS if g not in schemas()]
+    assert not missing, f"config groups without a schema module: {missing}"
+    for group in schemas():
+        assert group_options(group), f"conf/{group}/ has no options"
+
+
+def test_defaults_compose_and_hash_is_stable():
+    a, b = compose([]), compose([])
+    assert a.hash == b.hash
+    assert compose(["structure.feq=2.0"]).hash != a.hash
+
+
+def test_khy_linear_and_overrides_reach_the_dataclass():
+    cfg = compose(["structure.khy=linear", "structure.feq=2.5"])
+    assert cfg.structure.is_linear
+    assert cfg.structure.feq == 2.5
+
+
+@pytest.mark.parametrize(
+    "overrides, exc, fragments",
+    [
+        (["structure.feq=0"], ParameterError, ["structure.feq=0", "Hz", "(0, 20]"]),
+        (["structure.feq=-1"], ParameterError, ["structure.feq=-1"]),
+        (["structure.khy=0.5", "structure.khmax=0.3"], ParameterError, ["structure.khmax=0.3", "khy"]),
+        (["structure.foo=1"], ConfigError, ["structure.foo", "unknown key", "feq"]),
+        (["nonsense=1"], ConfigError, ["nonsense", "unknown key"]),
+        (["vehicle=Z"], ConfigError, ["vehicle=Z", "unknown option", "A"]),
+        (["structure.feq=abc"], ConfigError, ["structure.feq", "abc"]),
+        (["feq"], ConfigError, ["key=value"]),
+    ],
+)
+def test_bad_input_one_line(overrides, exc, fragments):
+    with pytest.raises(exc) as err:
+        compose(overrides)
+    msg = str(err.value)
+    assert "\n" not in msg
+    for frag in fragments:
+        assert frag in msg
