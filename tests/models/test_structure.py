@@ -166,3 +166,14 @@ def test_bad_parameters_one_line(kwargs, fragment):
 def test_structure_mass_ratio_matches_paper():
     p = StructureParams()
     assert p.mass / 46e3 == pytest.approx(54.3, rel=0.01)  # "about 50 times" (paper §2.2)
+
+
+def test_linear_psa_psd_within_1pct_of_lsim_recorded_kobe():
+    """The same check on a real accelerogram (FEMA P695 far-field set, Kobe Nishi-Akashi)."""
+    waves = pytest.importorskip("sweep.waves")
+    rec = waves.load_wave(waves.WaveSpec(name="p695-kobe-nishiakashi-000"))
+    p = StructureParams(feq=1.5, khy="linear")
+    r = respond(p, rec.acc, rec.dt)
+    u_ref, _, a_ref = _lsim_reference(p, np.asarray(rec.acc), rec.dt)
+    assert np.abs(r.disp).max() == pytest.approx(np.abs(u_ref).max(), rel=0.01)
+    assert np.abs(r.acc_abs).max() == pytest.approx(np.abs(a_ref).max(), rel=0.01)

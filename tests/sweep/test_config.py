@@ -12,9 +12,13 @@ def _all_group_options():
             yield group, option
 
 
+# options that need a value with no sensible default
+EXTRA = {("cluster", "address"): ["cluster.address=tcp://127.0.0.1:8786"]}
+
+
 @pytest.mark.parametrize("group, option", list(_all_group_options()))
 def test_every_group_option_composes(group, option):
-    cfg = compose([f"{group}={option}"])
+    cfg = compose([f"{group}={option}", *EXTRA.get((group, option), [])])
     assert cfg.choices[group] == option
     assert isinstance(getattr(cfg, group), schemas()[group])
 
