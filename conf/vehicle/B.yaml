@@ -1,0 +1,45 @@
+# Vehicle B: recent Shinkansen car (bolsterless bogie); 46 t. Fields of models.vehicle.VehicleParams, SI units.
+name: B  # Tokunaga et al. 2021 Table 1
+body_mass: 32400.0  # 46 t total (Tokunaga et al. 2021 §2.3) minus bogies and wheelsets
+body_ix: 95000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+body_iy: 1600000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+body_iz: 1600000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+bogie_mass: 3300.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+bogie_ix: 1800.0  # assumed (Manchester benchmark order, Iwnicki 1998)
+bogie_iy: 2200.0  # assumed (Manchester benchmark order, Iwnicki 1998)
+bogie_iz: 3000.0  # assumed (Manchester benchmark order, Iwnicki 1998)
+wheelset_mass: 1750.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+wheelset_ix: 1000.0  # assumed (Manchester benchmark order, Iwnicki 1998)
+wheelset_iz: 1000.0  # assumed (Manchester benchmark order, Iwnicki 1998)
+bogie_half_distance: 7.5  # Tokunaga et al. 2021 §2.3: bogie centres 15 m apart
+axle_half_distance: 1.25  # Tokunaga et al. 2021 §2.3: axles 2.5 m apart
+body_cg_height: 1.6  # DESIGN §7 range 1.5-1.7 m (aluminium body: lower)
+bogie_cg_height: 0.65  # assumed
+primary_height: 0.55  # assumed
+primary_half_span: 1.0  # assumed (axle-box spring span ~2 m)
+air_spring_height: 0.95  # assumed
+air_spring_half_span: 1.2  # assumed
+lateral_damper_height: 0.75  # assumed
+yaw_damper_half_span: 1.35  # assumed
+yaw_damper_height: 0.75  # assumed
+stopper_height: 0.75  # assumed
+primary_kx: 12000000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+primary_ky: 8000000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+primary_kz: 1100000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+primary_cy: 0.0  # assumed (no primary lateral damper)
+primary_cz: 15000.0  # assumed (axle-box vertical damper)
+air_spring_kz: 300000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+air_spring_ky: 120000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+air_spring_cz: 30000.0  # assumed (orifice damping)
+air_spring_cy: 5000.0  # assumed
+lateral_damper_c: 50000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
+yaw_damper_c: 400000.0  # assumed
+anti_roll_k: 1000000.0  # assumed (anti-roll bar of a bolsterless bogie)
+sec_lat_gap: 0.03  # assumed 20-40 mm; calibration candidate, not yet calibrated
+sec_lat_k: 2000000.0  # assumed 1-10 MN/m; calibration candidate, not yet calibrated
+prim_lat_gap: 0.005  # assumed
+prim_lat_k: 10000000.0  # assumed
+sec_vert_gap: 0.04  # assumed
+sec_vert_k: 5000000.0  # assumed
+prim_vert_gap: 0.03  # assumed
+prim_vert_k: 5000000.0  # assumed

@@ -1,0 +1,482 @@
+"""The coupled vehicle–structure time loop and its :class:`Result`.
+
+One call runs one car over a (possibly moving, possibly kinked) track:
+
+* the structure (SDOF, :mod:`models.structure`) is shaken by the ground acceleration and
+  loaded by the sum of the lateral wheel–rail forces of the car;
+* the car (31 DOF, :mod:`models.vehicle`) runs at constant speed ``V`` on the structure top;
+  the track under wheelset ``i`` sits at ``y_track = u_top(t) + y_irr(x_i + V t)``;
+* each of the 8 wheels carries Hertz, creep and rail-tilting forces (:mod:`models.contact`).
+
+Integrator: velocity Verlet with one force evaluation per step; velocity-dependent forces
+(dampers, creep, contact damping) see the predicted velocity ``v_n + dt a_n``. The structure
+is advanced first in each step (its own Verlet, :func:`models.structure.structure_step`) with
+the car's force from the previous step (mass ratio ~54, so the one-step lag is harmless).
+
+When any wheelset's lateral wheel–rail displacement exceeds 70 mm the car is derailed: its
+integration stops there, the structure runs on (unloaded) to the end of the input so that the
+response indices cover the whole input.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from models._jit import inline_kernel, kernel
+from models.contact import (
+    WheelRailParams,
+    contact_arrays,
+    contact_lookup,
+    contact_table,
+    static_contact,
+    wheel_forces,
+)
+from models.structure import S_A, S_U, S_V, StructureParams, structure_arrays, structure_state, structure_step
+from models.track import lookup as _lookup
+from models.track import track_table
+from models.vehicle import N_DOF, VehicleParams, vehicle_model
+
+__all__ = ["DERAIL_LIMIT", "DT_DEFAULT", "Result", "simulate", "warmup"]
+
+DT_DEFAULT = 2.5e-4  # target integrator step [s] (convergence: docs/vehicle-model.md)
+DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [m]
+_BLOWUP = 10.0  # |DOF| beyond which a run is declared unstable [m or rad]
+
+# history channels
+H_LAT, H_LIFT, H_Q, H_P = 0, 4, 12, 20
+H_BODY_Y, H_BODY_PHI, H_BODY_Z = 28, 29, 30
+N_HIST = 31
+# scalar outputs of the kernel
+R_DERAILED, R_TDERAIL, R_MAXLAT, R_MAXLIFT, R_NSTEPS, R_STATUS, R_STEP_BAD = range(7)
+N_SCAL = 7
+
+
+@dataclass(frozen=True)
+class Result:
+    """Outcome of one run (SI units).
+
+    ``n_steps`` counts vehicle integration steps (they stop at derailment); ``duration`` is the
+    simulated time of the structure (the whole input, or ``t_end``); ``wall_time`` is the time
+    spent in the compiled kernel. Structure indices are NaN when there is no structure.
+    """
+
+    derailed: bool
+    t_derail: float
+    max_lateral: float
+    max_lift: float
+    psa: float
+    psa_rel: float
+    psv: float
+    psd: float
+    si: float
+    fs: float
+    teq_prime: float
+    residual: float
+    duration: float
+    n_steps: int
+    wall_time: float
+    status: str
+    reason: str
+    histories: dict | None = field(default=None, repr=False, compare=False)
+
+    def scalars(self) -> dict:
+        """Every field except ``histories``."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "histories"}
+
+
+@kernel
+def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
+            stop_par, xws, wsload, cp, tab, te0, tinv_de, speed, inv_v, inv_dt, r0,
+            trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, xi_w, w_out, acc, qv):
+    """Accelerations ``acc`` of all DOFs; returns the lateral force of the car on the track [N].
+
+    ``w_out[w, :]`` receives per wheel: u (wheelset lateral relative displacement) [m], lift
+    [m], Q (outward force on the rail) [N], P (vertical force) [N].
+    """
+    n = q.shape[0]
+    for j in range(n):
+        qv[j] = q[j]
+        qv[n + j] = v[j]
+    # linear suspension: acc = -(K q + C v), [K C] stored sparse by rows (~250 of 1922 entries)
+    for i in range(n):
+        acc_i = 0.0
+        for k in range(kc_ptr[i], kc_ptr[i + 1]):
+            acc_i -= kc_val[k] * qv[kc_col[k]]
+        acc[i] = acc_i
+    # bilinear stoppers
+    for s in range(stop_idx.shape[0]):
+        d = 0.0
+        for m in range(6):
+            k = stop_idx[s, m]
+            if k >= 0:
+                d += stop_coef[s, m] * q[k]
+        gap = stop_par[s, 0]
+        if d > gap:
+            f = -stop_par[s, 1] * (d - gap)
+        elif d < -gap:
+            f = -stop_par[s, 1] * (d + gap)
+        else:
+            continue
+        for m in range(6):
+            k = stop_idx[s, m]
+            if k >= 0:
+                acc[k] += f * stop_coef[s, m]
+    # wheel-rail contact
+    f_track = 0.0
+    for i in range(4):
+        b = 15 + 4 * i
+        x = xws[i] + speed * t
+        y_tr = u_top
+        vy_tr = v_top
+        if has_track:
+            y_tr += _lookup(x, trk_x0, trk_dx, trk_y)
+            vy_tr += speed * _lookup(x, trk_x0, trk_dx, trk_s)
+        u = q[b] - y_tr
+        udot = v[b] - vy_tr
+        phi = q[b + 2]
+        phid = v[b + 2]
+        psi = q[b + 3]
+        psid = v[b + 3]
+        for side in range(2):
+            w = 2 * i + side
+            sgn = 1.0 - 2.0 * side
+            yc = sgn * (cp[11] + xi_w[w])
+            z_l = q[b + 1] + yc * phi
+            zd_l = v[b + 1] + yc * phid
+            e_w = sgn * (u + r0 * phi)
+            ed_w = sgn * (udot + r0 * phid)
+            v_eta = sgn * (v[b] + r0 * phid - v_top - speed * psi)
+            lat, vert, fx, fn, yr, r, xi, dz = wheel_forces(
+                cp, tab, te0, tinv_de, sgn, e_w, z_l, ed_w, zd_l, v_eta, psid,
+                y_rd[w], inv_dt, inv_v)
+            y_rd[w] = yr
+            xi_w[w] = xi
+            fy = sgn * lat
+            acc[b] += fy
+            acc[b + 1] += vert
+            acc[b + 2] += yc * vert + r * fy
+            acc[b + 3] += -yc * fx
+            f_track -= fy
+            w_out[w, 0] = u
+            w_out[w, 1] = z_l
+            w_out[w, 2] = -lat
+            w_out[w, 3] = vert
+        acc[b + 1] -= wsload
+    # inertial force of the ground acceleration (frame moving with the ground)
+    acc[0] -= ag / minv[0]
+    acc[5] -= ag / minv[5]
+    acc[10] -= ag / minv[10]
+    for i in range(4):
+        acc[15 + 4 * i] -= ag / minv[15 + 4 * i]
+    for j in range(n):
+        acc[j] *= minv[j]
+    return f_track
+
+
+@kernel
+def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0, tinv_de, r0,
+         speed, ag, n_sub, dt, ps, ss, has_struct, trk_x0, trk_dx, trk_y, trk_s, has_track,
+         y_rd, xi_w, s_hist, v_hist, record, scal):
+    """Whole time loop (symbols in the module docstring).
+
+    ``ag`` (n_in,) ground acceleration at the input rate; ``n_sub`` integrator steps per input
+    interval of ``dt`` [s] each; ``s_hist`` (n_in, 4) structure u, v, a_rel, a_abs at the input
+    rate; ``v_hist`` (n_in, N_HIST) vehicle channels when ``record``; ``scal`` (N_SCAL,) outputs.
+    """
+    n = minv.shape[0]
+    q = np.zeros(n)
+    v = np.zeros(n)
+    a = np.zeros(n)
+    vh = np.zeros(n)
+    qv = np.zeros(2 * n)
+    w_out = np.zeros((8, 4))
+    n_in = ag.shape[0]
+    inv_v = 1.0 / max(speed, 1.0)
+    inv_dt = 1.0 / dt
+    f_ext = 0.0
+    running = True
+    derailed = False
+    t_derail = np.nan
+    max_lat = 0.0
+    max_lift = 0.0
+    n_steps = 0
+    status = 0
+    f_ext = _forces(q, v, 0.0, ag[0], ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
+                    stop_par, xws, wsload, cp, tab, te0, tinv_de, speed, inv_v, inv_dt, r0,
+                    trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, xi_w, w_out, a, qv)
+    s_hist[0, 0] = ss[S_U]
+    s_hist[0, 1] = ss[S_V]
+    s_hist[0, 2] = ss[S_A]
+    s_hist[0, 3] = ss[S_A] + ag[0]
+    if record:
+        _record(v_hist, 0, w_out, q)
+    for k in range(n_in - 1):
+        a0 = ag[k]
+        da = (ag[k + 1] - a0) / n_sub
+        just_stopped = False
+        for j in range(n_sub):
+            step = k * n_sub + j + 1
+            t = step * dt
+            ag_now = a0 + da * (j + 1)
+            if has_struct:
+                structure_step(ps, ss, ag_now, f_ext if running else 0.0, dt)
+            if not running:
+                continue
+            for m in range(n):
+                vh[m] = v[m] + 0.5 * dt * a[m]
+                q[m] += dt * vh[m]
+                v[m] = vh[m] + 0.5 * dt * a[m]  # predictor v_n + dt a_n
+            f_ext = _forces(q, v, t, ag_now, ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val,
+                            stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0, tinv_de,
+                            speed, inv_v, inv_dt, r0, trk_x0, trk_dx, trk_y, trk_s, has_track,
+                            y_rd, xi_w, w_out, a, qv)
+            for m in range(n):
+                v[m] = vh[m] + 0.5 * dt * a[m]
+            n_steps += 1
+            for i in range(4):
+                u = abs(w_out[2 * i, 0])
+                if u > max_lat:
+                    max_lat = u
+            for w in range(8):
+                if w_out[w, 1] > max_lift:
+                    max_lift = w_out[w, 1]
+            if not (max_lat < 1.0):  # NaN, or a jump no real derailment makes
+                status = 1
+                running = False
+                scal[R_STEP_BAD] = n_steps
+            elif max_lat > 0.07 and _absurd(q, v):  # blow-up, not a derailment
+                status = 1
+                running = False
+                scal[R_STEP_BAD] = n_steps
+            elif max_lat > 0.07:
+                running = False
+                derailed = True
+                just_stopped = True
+                t_derail = t
+        s_hist[k + 1, 0] = ss[S_U]
+        s_hist[k + 1, 1] = ss[S_V]
+        s_hist[k + 1, 2] = ss[S_A]
+        s_hist[k + 1, 3] = ss[S_A] + ag[k + 1]
+        if running:
+            if not math.isfinite(f_ext) or _absurd(q, v):
+                status = 1
+                running = False
+                scal[R_STEP_BAD] = n_steps
+        if record:
+            if running or just_stopped:
+                _record(v_hist, k + 1, w_out, q)
+            else:
+                for c in range(v_hist.shape[1]):
+                    v_hist[k + 1, c] = np.nan
+    scal[R_DERAILED] = 1.0 if derailed else 0.0
+    scal[R_TDERAIL] = t_derail
+    scal[R_MAXLAT] = max_lat
+    scal[R_MAXLIFT] = max_lift
+    scal[R_NSTEPS] = n_steps
+    scal[R_STATUS] = status
+
+
+@inline_kernel
+def _absurd(q, v):
+    """True when the state is non-finite or beyond anything a car can do (|DOF| > 10 m or rad,
+    |rate| > 1000, wheelset lateral speed > 50 m/s)."""
+    for m in range(q.shape[0]):
+        if not (abs(q[m]) < _BLOWUP) or not (abs(v[m]) < 1e3):
+            return True
+    for b in (15, 19, 23, 27):
+        if not (abs(v[b]) < 50.0):
+            return True
+    return False
+
+
+@inline_kernel
+def _record(v_hist, k, w_out, q):
+    for i in range(4):
+        v_hist[k, H_LAT + i] = w_out[2 * i, 0]
+    for w in range(8):
+        v_hist[k, H_LIFT + w] = w_out[w, 1]
+        v_hist[k, H_Q + w] = w_out[w, 2]
+        v_hist[k, H_P + w] = w_out[w, 3]
+    v_hist[k, H_BODY_Y] = q[0]
+    v_hist[k, H_BODY_PHI] = q[2]
+    v_hist[k, H_BODY_Z] = q[1]
+
+
+def _prepare(vehicle: VehicleParams, wheel_rail: WheelRailParams):
+    model = vehicle_model(vehicle, wheel_rail)
+    tab = contact_table(wheel_rail)
+    y0, dz0, zeta0, r_s = static_contact(wheel_rail, model.wheelset_load / 2.0)
+    cp = contact_arrays(wheel_rail, dz0, zeta0, y0, r_s)
+    kc = np.hstack([model.K, model.C])
+    ptr = np.zeros(N_DOF + 1, dtype=np.int64)
+    cols, vals = [], []
+    for i in range(N_DOF):
+        nz = np.flatnonzero(kc[i])
+        cols.append(nz)
+        vals.append(kc[i, nz])
+        ptr[i + 1] = ptr[i] + nz.size
+    csr = (ptr, np.concatenate(cols).astype(np.int64), np.concatenate(vals))
+    xi0 = contact_lookup(tab.data, tab.e0, 1.0 / tab.de, -y0)[5]
+    return model, tab, cp, csr, y0, xi0
+
+
+def simulate(
+    vehicle: VehicleParams,
+    wheel_rail: WheelRailParams,
+    structure: StructureParams | None,
+    ground_acc: np.ndarray,
+    dt_input: float,
+    speed: float,
+    track=None,
+    *,
+    dt: float | None = None,
+    t_end: float | None = None,
+    histories: bool = False,
+) -> Result:
+    """Run one car over one structure (or a rigid track) under one ground motion.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    wheel_rail : WheelRailParams
+    structure : StructureParams or None
+        ``None``: rigid track that does not move (ground motion ignored; indices NaN).
+    ground_acc : np.ndarray
+        Ground acceleration [m/s^2] sampled at ``dt_input``; linearly interpolated.
+    dt_input : float
+        Input sampling interval [s].
+    speed : float
+        Running speed V [m/s] (> 0).
+    track : TrackParams or None
+        Lateral track irregularity (kinks at structure boundaries); ``None``: straight.
+    dt : float, optional
+        Integrator step target [s] (default :data:`DT_DEFAULT`); the step used divides
+        ``dt_input`` evenly.
+    t_end : float, optional
+        Simulated time [s]; default the input duration ``(len(ground_acc) - 1) dt_input``.
+        Beyond the input the ground is at rest.
+    histories : bool
+        Also return time histories at the input rate.
+
+    Returns
+    -------
+    Result
+    """
+    ag = np.ascontiguousarray(np.asarray(ground_acc, dtype=np.float64).ravel())
+    if ag.size < 2:
+        raise ValueError(f"ground_acc has {ag.size} samples; need at least 2")
+    if not np.all(np.isfinite(ag)):
+        raise ValueError("ground_acc contains NaN or inf values [m/s^2]")
+    if not (math.isfinite(dt_input) and dt_input > 0.0):
+        raise ValueError(f"dt_input={dt_input!r} s is out of range; valid range is (0, inf) s")
+    if not (math.isfinite(speed) and 0.0 < speed <= 200.0):
+        raise ValueError(f"speed={speed!r} m/s is out of range; valid range is (0, 200] m/s")
+    dt_target = DT_DEFAULT if dt is None else float(dt)
+    if not (math.isfinite(dt_target) and 0.0 < dt_target <= 0.002):
+        # beyond ~2 ms the Hertz contact (~175 Hz) is past the explicit stability bound
+        raise ValueError(f"dt={dt!r} s is out of range; valid range is (0, 0.002] s")
+    n_sub = max(1, int(math.ceil(dt_input / dt_target - 1e-9)))
+    h = dt_input / n_sub
+    duration_in = (ag.size - 1) * dt_input
+    t_sim = duration_in if t_end is None else float(t_end)
+    if not (math.isfinite(t_sim) and t_sim > 0.0):
+        raise ValueError(f"t_end={t_end!r} s is out of range; valid range is (0, inf) s")
+    n_in = int(round(t_sim / dt_input)) + 1
+    if n_in <= ag.size:
+        ag_run = ag[:n_in].copy()
+    else:
+        ag_run = np.concatenate([ag, np.zeros(n_in - ag.size)])
+    if n_in < 2:
+        raise ValueError(f"t_end={t_end!r} s is shorter than one input step {dt_input} s")
+
+    model, tab, cp, (kc_ptr, kc_col, kc_val), y0, xi0 = _prepare(vehicle, wheel_rail)
+    minv = 1.0 / model.mass
+    if structure is not None:
+        ps = structure_arrays(structure)
+        has_struct = True
+    else:
+        ps = np.zeros(16)
+        has_struct = False
+        ag_run = np.zeros_like(ag_run)
+    ss = structure_state()
+    if track is not None and track.shape != "straight" and track.angle != 0.0:
+        x_lo = float(model.x_wheelset.min()) - 5.0
+        x_hi = float(model.x_wheelset.max()) + speed * (n_in - 1) * dt_input + 5.0
+        trk_x0, trk_dx, trk_y, trk_s = track_table(track, x_lo, x_hi)
+        has_track = True
+    else:
+        trk_x0, trk_dx, trk_y, trk_s = 0.0, 1.0, np.zeros(2), np.zeros(2)
+        has_track = False
+    y_rd = np.full(8, y0)
+    xi_w = np.full(8, xi0)
+    s_hist = np.zeros((n_in, 4))
+    v_hist = np.zeros((n_in if histories else 1, N_HIST))
+    scal = np.zeros(N_SCAL)
+    t0 = time.perf_counter()
+    _run(minv, kc_ptr, kc_col, kc_val, model.stop_idx, model.stop_coef, model.stop_par, model.x_wheelset,
+         model.wheelset_load, cp, tab.data, tab.e0, 1.0 / tab.de, wheel_rail.wheel_radius,
+         float(speed), ag_run, n_sub, h, ps, ss, has_struct, trk_x0, trk_dx, trk_y, trk_s,
+         has_track, y_rd, xi_w, s_hist, v_hist, histories, scal)
+    wall = time.perf_counter() - t0
+
+    status = "ok" if scal[R_STATUS] == 0 else "unstable"
+    reason = ""
+    if status == "unstable":
+        reason = (f"non-finite or absurd vehicle state (|DOF| > {_BLOWUP:g}, wheelset speed > "
+                  f"50 m/s or wheel-rail offset > 1 m) after "
+                  f"{int(scal[R_STEP_BAD])} steps at dt={h:.3g} s")
+    if has_struct and status == "ok":
+        from models.indices import structure_indices
+
+        ind = structure_indices(dt_input, s_hist[:, 3], s_hist[:, 2], s_hist[:, 1],
+                                s_hist[:, 0]).as_dict()
+    else:
+        ind = dict.fromkeys(("psa", "psa_rel", "psv", "psd", "si", "fs", "teq_prime",
+                             "residual"), float("nan"))
+    hist = None
+    if histories:
+        hist = {
+            "time": dt_input * np.arange(n_in),
+            "lateral": v_hist[:, H_LAT : H_LAT + 4].copy(),
+            "lift": v_hist[:, H_LIFT : H_LIFT + 8].copy(),
+            "Q": v_hist[:, H_Q : H_Q + 8].copy(),
+            "P": v_hist[:, H_P : H_P + 8].copy(),
+            "body_y": v_hist[:, H_BODY_Y].copy(),
+            "body_roll": v_hist[:, H_BODY_PHI].copy(),
+            "body_z": v_hist[:, H_BODY_Z].copy(),
+            "structure_disp": s_hist[:, 0].copy(),
+            "structure_acc": s_hist[:, 3].copy(),
+            "ground_acc": ag_run.copy(),
+        }
+    return Result(
+        derailed=bool(scal[R_DERAILED] > 0.5),
+        t_derail=float(scal[R_TDERAIL]),
+        max_lateral=float(scal[R_MAXLAT]),
+        max_lift=float(max(scal[R_MAXLIFT], 0.0)),
+        psa=ind["psa"], psa_rel=ind["psa_rel"], psv=ind["psv"], psd=ind["psd"], si=ind["si"],
+        fs=ind["fs"], teq_prime=ind["teq_prime"], residual=ind["residual"],
+        duration=float((n_in - 1) * dt_input),
+        n_steps=int(scal[R_NSTEPS]),
+        wall_time=float(wall),
+        status=status,
+        reason=reason,
+        histories=hist,
+    )
+
+
+def warmup() -> None:
+    """Compile (or load from cache) the kernel on a tiny case."""
+    from models.structure import StructureParams as _SP
+
+    ag = np.zeros(11)
+    simulate(VehicleParams(), WheelRailParams(), _SP(khy="linear"), ag, 0.01, 70.0)
+    simulate(VehicleParams(), WheelRailParams(), None, ag, 0.01, 70.0)
+
+
+assert N_DOF == 31

@@ -1,0 +1,343 @@
+"""31-DOF railway vehicle: parameters, DOF layout and the assembly of the linear suspension.
+
+Frames and signs
+----------------
+``x`` forward (running direction), ``y`` lateral to the left, ``z`` up; roll ``phi`` about x
+(positive lifts the left side), pitch ``theta`` about y (positive lowers the front), yaw
+``psi`` about z (positive turns the nose left). All coordinates are small displacements from
+the static equilibrium, relative to the ground (the vehicle sees the ground acceleration as an
+inertial force ``-m a_g`` on every body).
+
+DOFs (index: name)
+------------------
+* 0–4   car body: y, z, phi, theta, psi
+* 5–9   front bogie frame, 10–14 rear bogie frame: y, z, phi, theta, psi
+* 15–30 wheelsets 0..3 (front to rear): y, z, phi, psi (4 each)
+
+Suspension
+----------
+Every spring and damper joins a point of one body to the same point of another. A point at
+``(xa, ya, za)`` from a body's centre of gravity moves by (small angles)
+
+    dx = za theta - ya psi,   dy = y - za phi + xa psi,   dz = z + ya phi - xa theta,
+
+so each scalar element ``k`` along one axis adds ``k g g^T`` to K, with ``g`` the difference of
+the two points' rows. Gravity and the spring preloads cancel at the static equilibrium; what they
+leave is the second-order (geometric) stiffness ``sum F_z za`` of each body in roll and pitch
+(destabilising for a body on springs below its centre of gravity). Bilinear stoppers act on a
+relative coordinate ``d = g q``: force ``-k_s (|d| - gap) sign(d)`` beyond the gap.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.contact import WheelRailParams
+from models.params import Validated, quantity
+
+__all__ = [
+    "DOF_NAMES",
+    "GRAVITY",
+    "N_DOF",
+    "VehicleModel",
+    "VehicleParams",
+    "vehicle_model",
+]
+
+GRAVITY = 9.80665  # standard gravity [m/s^2]
+N_DOF = 31
+BODY = 0
+BOGIE = (5, 10)
+WHEELSET = (15, 19, 23, 27)
+
+
+def _names() -> list[str]:
+    names = [f"body.{c}" for c in ("y", "z", "phi", "theta", "psi")]
+    for j in range(2):
+        names += [f"bogie{j}.{c}" for c in ("y", "z", "phi", "theta", "psi")]
+    for i in range(4):
+        names += [f"wheelset{i}.{c}" for c in ("y", "z", "phi", "psi")]
+    return names
+
+
+DOF_NAMES: tuple[str, ...] = tuple(_names())
+
+_DESIGN = "DESIGN §8 public range (typical EMU/Shinkansen data)"
+
+
+@dataclass(frozen=True)
+class VehicleParams(Validated):
+    """One car: masses, inertias, geometry and suspension (per element unless stated)."""
+
+    _prefix = "vehicle."
+
+    name: str = quantity("A", "", doc="vehicle label", source="Tokunaga et al. 2021 Table 1")
+    # masses and inertias
+    body_mass: float = quantity(32.8e3, "kg", 5e3, 80e3, doc="car body mass", source=_DESIGN)
+    body_ix: float = quantity(1.0e5, "kg*m^2", 1e3, 1e7, doc="body roll inertia", source=_DESIGN)
+    body_iy: float = quantity(1.7e6, "kg*m^2", 1e4, 1e8, doc="body pitch inertia", source=_DESIGN)
+    body_iz: float = quantity(1.7e6, "kg*m^2", 1e4, 1e8, doc="body yaw inertia", source=_DESIGN)
+    bogie_mass: float = quantity(3.0e3, "kg", 500.0, 10e3, doc="bogie frame mass", source=_DESIGN)
+    bogie_ix: float = quantity(1.8e3, "kg*m^2", 10.0, 1e5, doc="bogie roll inertia",
+                               source="assumed (Manchester benchmark order, Iwnicki 1998)")
+    bogie_iy: float = quantity(2.2e3, "kg*m^2", 10.0, 1e5, doc="bogie pitch inertia",
+                               source="assumed (Manchester benchmark order, Iwnicki 1998)")
+    bogie_iz: float = quantity(3.0e3, "kg*m^2", 10.0, 1e5, doc="bogie yaw inertia",
+                               source="assumed (Manchester benchmark order, Iwnicki 1998)")
+    wheelset_mass: float = quantity(1.8e3, "kg", 500.0, 5e3, doc="wheelset mass", source=_DESIGN)
+    wheelset_ix: float = quantity(1.0e3, "kg*m^2", 10.0, 1e4, doc="wheelset roll inertia",
+                                  source="assumed (Manchester benchmark order, Iwnicki 1998)")
+    wheelset_iz: float = quantity(1.0e3, "kg*m^2", 10.0, 1e4, doc="wheelset yaw inertia",
+                                  source="assumed (Manchester benchmark order, Iwnicki 1998)")
+    # geometry
+    bogie_half_distance: float = quantity(7.5, "m", 1.0, 15.0, doc="half bogie-centre distance",
+                                          source="Tokunaga et al. 2021 §2.3 (15 m)")
+    axle_half_distance: float = quantity(1.25, "m", 0.5, 2.0, doc="half axle distance",
+                                         source="Tokunaga et al. 2021 §2.3 (2.5 m)")
+    body_cg_height: float = quantity(1.65, "m", 0.8, 2.5, doc="body CG above rail top",
+                                     source="DESIGN §7 (1.5-1.7 m)")
+    bogie_cg_height: float = quantity(0.65, "m", 0.3, 1.2, doc="bogie frame CG above rail",
+                                      source="assumed")
+    primary_height: float = quantity(0.55, "m", 0.3, 1.0, doc="primary spring action height",
+                                     source="assumed")
+    primary_half_span: float = quantity(1.0, "m", 0.5, 1.5, doc="half lateral axle-box span",
+                                        source="assumed (standard gauge bogies)")
+    air_spring_height: float = quantity(0.95, "m", 0.5, 1.5, doc="air spring height",
+                                        source="assumed")
+    air_spring_half_span: float = quantity(1.23, "m", 0.6, 1.6, doc="half air-spring span",
+                                           source="assumed")
+    lateral_damper_height: float = quantity(0.75, "m", 0.3, 1.5, doc="lateral damper height",
+                                            source="assumed")
+    yaw_damper_half_span: float = quantity(1.35, "m", 0.5, 1.6, doc="half yaw-damper span",
+                                           source="assumed")
+    yaw_damper_height: float = quantity(0.75, "m", 0.3, 1.5, doc="yaw damper height",
+                                        source="assumed")
+    stopper_height: float = quantity(0.75, "m", 0.3, 1.5, doc="secondary lateral stopper height",
+                                     source="assumed")
+    # primary suspension (per axle box)
+    primary_kx: float = quantity(10e6, "N/m", 0.0, 1e9, doc="primary longitudinal stiffness",
+                                 source=_DESIGN)
+    primary_ky: float = quantity(6e6, "N/m", 0.0, 1e9, doc="primary lateral stiffness",
+                                 source=_DESIGN)
+    primary_kz: float = quantity(1.0e6, "N/m", 1e4, 1e8, doc="primary vertical stiffness",
+                                 source=_DESIGN)
+    primary_cy: float = quantity(0.0, "N*s/m", 0.0, 1e7, doc="primary lateral damping",
+                                 source="assumed")
+    primary_cz: float = quantity(15e3, "N*s/m", 0.0, 1e7, doc="primary vertical damping",
+                                 source="assumed")
+    # secondary suspension (per air spring, per damper)
+    air_spring_kz: float = quantity(0.4e6, "N/m", 1e4, 1e8, doc="air spring vertical stiffness",
+                                    source=_DESIGN)
+    air_spring_ky: float = quantity(0.18e6, "N/m", 1e3, 1e8,
+                                    doc="air spring lateral (= longitudinal) stiffness",
+                                    source=_DESIGN)
+    air_spring_cz: float = quantity(30e3, "N*s/m", 0.0, 1e7,
+                                    doc="air spring vertical damping (orifice)", source="assumed")
+    air_spring_cy: float = quantity(5e3, "N*s/m", 0.0, 1e7, doc="air spring lateral damping",
+                                    source="assumed")
+    lateral_damper_c: float = quantity(40e3, "N*s/m", 0.0, 1e7,
+                                       doc="secondary lateral damper (one per bogie)",
+                                       source=_DESIGN)
+    yaw_damper_c: float = quantity(200e3, "N*s/m", 0.0, 1e7,
+                                   doc="yaw damper (two per bogie, longitudinal)",
+                                   source="assumed")
+    anti_roll_k: float = quantity(0.0, "N*m/rad", 0.0, 1e8, doc="anti-roll bar per bogie",
+                                  source="assumed")
+    # stoppers (bilinear)
+    sec_lat_gap: float = quantity(0.03, "m", 0.0, 0.2, doc="secondary lateral stopper gap",
+                                  source="assumed 20-40 mm; calibration candidate, not calibrated")
+    sec_lat_k: float = quantity(2.0e6, "N/m", 0.0, 1e9, doc="secondary lateral stopper stiffness",
+                                source="assumed 1-10 MN/m; calibration candidate")
+    prim_lat_gap: float = quantity(0.005, "m", 0.0, 0.1, doc="primary lateral stopper gap",
+                                   source="assumed")
+    prim_lat_k: float = quantity(10e6, "N/m", 0.0, 1e9, doc="primary lateral stopper stiffness",
+                                 source="assumed")
+    sec_vert_gap: float = quantity(0.04, "m", 0.0, 0.2, doc="air spring bump stop gap",
+                                   source="assumed")
+    sec_vert_k: float = quantity(5e6, "N/m", 0.0, 1e9, doc="air spring bump stop stiffness",
+                                 source="assumed")
+    prim_vert_gap: float = quantity(0.03, "m", 0.0, 0.2, doc="primary bump stop gap",
+                                    source="assumed")
+    prim_vert_k: float = quantity(5e6, "N/m", 0.0, 1e9, doc="primary bump stop stiffness",
+                                  source="assumed")
+
+    def _check(self) -> None:
+        super()._check()
+        if self.bogie_cg_height >= self.body_cg_height:
+            self.fail("bogie_cg_height", self.bogie_cg_height,
+                      f"must be below vehicle.body_cg_height={self.body_cg_height} m")
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of the whole car [kg]."""
+        return self.body_mass + 2.0 * self.bogie_mass + 4.0 * self.wheelset_mass
+
+    @property
+    def mass_vector(self) -> np.ndarray:
+        """Diagonal of the mass matrix [kg, kg*m^2] in DOF order."""
+        body = [self.body_mass, self.body_mass, self.body_ix, self.body_iy, self.body_iz]
+        bog = [self.bogie_mass, self.bogie_mass, self.bogie_ix, self.bogie_iy, self.bogie_iz]
+        ws = [self.wheelset_mass, self.wheelset_mass, self.wheelset_ix, self.wheelset_iz]
+        return np.array(body + bog + bog + ws * 4, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """Assembled vehicle for the kernel.
+
+    Attributes
+    ----------
+    mass : np.ndarray
+        (31,) diagonal mass [kg, kg m^2].
+    K, C : np.ndarray
+        (31, 31) linear stiffness [N/m ...] and damping [N s/m ...] (geometric stiffness in K).
+    stop_idx : np.ndarray
+        (ns, 6) int DOF indices of each stopper's relative coordinate (-1 = unused).
+    stop_coef : np.ndarray
+        (ns, 6) coefficients of those DOFs.
+    stop_par : np.ndarray
+        (ns, 2) gap [m] and stiffness [N/m].
+    stop_names : tuple[str, ...]
+    x_wheelset : np.ndarray
+        (4,) longitudinal wheelset positions from the car centre [m], front first.
+    wheelset_load : float
+        Static vertical load of one wheelset on the rails [N].
+    """
+
+    mass: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    stop_idx: np.ndarray
+    stop_coef: np.ndarray
+    stop_par: np.ndarray
+    stop_names: tuple
+    x_wheelset: np.ndarray
+    wheelset_load: float
+
+
+def _row(base: int, xa: float, ya: float, za: float, axis: str, wheelset: bool) -> np.ndarray:
+    """Displacement of a body point along ``axis`` as a 31-vector over the DOFs."""
+    g = np.zeros(N_DOF)
+    iy, iz, iphi = base, base + 1, base + 2
+    ith = -1 if wheelset else base + 3
+    ipsi = base + 3 if wheelset else base + 4
+    if axis == "x":
+        if ith >= 0:
+            g[ith] += za
+        g[ipsi] += -ya
+    elif axis == "y":
+        g[iy] += 1.0
+        g[iphi] += -za
+        g[ipsi] += xa
+    else:
+        g[iz] += 1.0
+        g[iphi] += ya
+        if ith >= 0:
+            g[ith] += -xa
+    return g
+
+
+@functools.lru_cache(maxsize=32)
+def vehicle_model(v: VehicleParams, wr: WheelRailParams) -> VehicleModel:
+    """Assemble the linear suspension matrices and the stopper list (cached).
+
+    Parameters
+    ----------
+    v : VehicleParams
+    wr : WheelRailParams
+        Supplies the wheel radius (axle height) [m].
+    """
+    r0 = wr.wheel_radius
+    hb, ht = v.body_cg_height, v.bogie_cg_height
+    a, l1 = v.bogie_half_distance, v.axle_half_distance
+    K = np.zeros((N_DOF, N_DOF))
+    C = np.zeros((N_DOF, N_DOF))
+    stops: list[tuple[str, np.ndarray, float, float]] = []
+
+    def add(g: np.ndarray, k: float, c: float) -> None:
+        K[:, :] += k * np.outer(g, g)
+        C[:, :] += c * np.outer(g, g)
+
+    def pair(b1, p1, ws1, b2, p2, ws2, axis):
+        return _row(b2, *p2, axis, ws2) - _row(b1, *p1, axis, ws1)
+
+    xb = (a, -a)
+    x_ws = np.array([a + l1, a - l1, -a + l1, -a - l1])
+    load_body_spring = v.body_mass * GRAVITY / 4.0  # per air spring
+    load_box = (v.body_mass / 2.0 + v.bogie_mass) * GRAVITY / 4.0  # per axle box
+    geo = np.zeros(N_DOF)
+    for j in range(2):
+        bj = BOGIE[j]
+        # air springs (and their bump stops)
+        for side in (1.0, -1.0):
+            yb = side * v.air_spring_half_span
+            pb = (xb[j], yb, v.air_spring_height - hb)
+            pt = (0.0, yb, v.air_spring_height - ht)
+            for ax, k, c in (("x", v.air_spring_ky, 0.0), ("y", v.air_spring_ky, v.air_spring_cy),
+                             ("z", v.air_spring_kz, v.air_spring_cz)):
+                add(pair(bj, pt, False, BODY, pb, False, ax), k, c)
+            stops.append((f"sec_vert{j}{'L' if side > 0 else 'R'}",
+                           pair(bj, pt, False, BODY, pb, False, "z"), v.sec_vert_gap, v.sec_vert_k))
+            geo[BODY + 2] += load_body_spring * pb[2]
+            geo[BODY + 3] += load_body_spring * pb[2]
+            geo[bj + 2] += -load_body_spring * pt[2]
+            geo[bj + 3] += -load_body_spring * pt[2]
+        # lateral damper and secondary lateral stopper at the bogie centre
+        add(pair(bj, (0.0, 0.0, v.lateral_damper_height - ht), False,
+                 BODY, (xb[j], 0.0, v.lateral_damper_height - hb), False, "y"),
+            0.0, v.lateral_damper_c)
+        stops.append((f"sec_lat{j}", pair(bj, (0.0, 0.0, v.stopper_height - ht), False,
+                                         BODY, (xb[j], 0.0, v.stopper_height - hb), False, "y"),
+                       v.sec_lat_gap, v.sec_lat_k))
+        # yaw dampers
+        for side in (1.0, -1.0):
+            yd = side * v.yaw_damper_half_span
+            add(pair(bj, (0.0, yd, v.yaw_damper_height - ht), False,
+                     BODY, (xb[j], yd, v.yaw_damper_height - hb), False, "x"),
+                0.0, v.yaw_damper_c)
+        # anti-roll bar
+        g = np.zeros(N_DOF)
+        g[BODY + 2], g[bj + 2] = 1.0, -1.0
+        add(g, v.anti_roll_k, 0.0)
+        # primary suspension
+        for k_ax in range(2):
+            i = 2 * j + k_ax
+            wi = WHEELSET[i]
+            xa = x_ws[i] - xb[j]
+            for side in (1.0, -1.0):
+                yb = side * v.primary_half_span
+                pt = (xa, yb, v.primary_height - ht)
+                pw = (0.0, yb, v.primary_height - r0)
+                for ax, k, c in (("x", v.primary_kx, 0.0), ("y", v.primary_ky, v.primary_cy),
+                                 ("z", v.primary_kz, v.primary_cz)):
+                    add(pair(wi, pw, True, bj, pt, False, ax), k, c)
+                stops.append((f"prim_vert{i}{'L' if side > 0 else 'R'}",
+                               pair(wi, pw, True, bj, pt, False, "z"),
+                               v.prim_vert_gap, v.prim_vert_k))
+                geo[bj + 2] += load_box * pt[2]
+                geo[bj + 3] += load_box * pt[2]
+            stops.append((f"prim_lat{i}", pair(wi, (0.0, 0.0, 0.0), True,
+                                              bj, (xa, 0.0, r0 - ht), False, "y"),
+                           v.prim_lat_gap, v.prim_lat_k))
+    K[np.diag_indices(N_DOF)] += geo
+    ns = len(stops)
+    idx = -np.ones((ns, 6), dtype=np.int64)
+    coef = np.zeros((ns, 6))
+    par = np.zeros((ns, 2))
+    for s, (_, g, gap, k) in enumerate(stops):
+        nz = np.flatnonzero(g)
+        if nz.size > 6:
+            raise RuntimeError("stopper row has more than 6 entries")
+        idx[s, : nz.size] = nz
+        coef[s, : nz.size] = g[nz]
+        par[s] = gap, k
+    for arr in (K, C, idx, coef, par, x_ws):
+        arr.setflags(write=False)
+    return VehicleModel(
+        mass=v.mass_vector, K=K, C=C, stop_idx=idx, stop_coef=coef, stop_par=par,
+        stop_names=tuple(s[0] for s in stops), x_wheelset=x_ws,
+        wheelset_load=v.total_mass * GRAVITY / 4.0,
+    )
