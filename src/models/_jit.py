@@ -1,23 +1,66 @@
 """All Numba options for the physics kernels live here, so they change in one place.
 
-Every kernel is compiled with ``njit`` (nopython mode, no object-mode fallback), ``nogil`` (Dask threads
-and Ray workers can run kernels side by side), ``cache`` (compile once per machine, not per
-process) and IEEE-exact maths (``fastmath`` off, so results are reproducible bit for bit
+Every kernel is compiled with ``njit`` (nopython mode, no object-mode fallback), ``nogil`` (Dask
+threads and Ray workers can run kernels side by side), ``cache`` (compile once per machine, not
+per process) and IEEE-exact maths (``fastmath`` off, so results are reproducible bit for bit
 between a serial loop and a distributed sweep).
+
+Cache invalidation: Numba keys a cached kernel on the timestamp of the file that defines it only,
+but our time loops inline helpers from other modules (contact, structure, track). So the on-disk
+cache lives in a folder keyed by a hash of *all* ``models`` sources: editing any physics file
+starts a fresh cache instead of silently running stale machine code. The folder is
+``$RAILSWEEP_NUMBA_CACHE`` or ``$NUMBA_CACHE_DIR`` or ``~/.cache/railsweep/numba``, plus the hash.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numba
+from numba.core import config as _numba_config
 
 JIT_OPTIONS: dict = {"nogil": True, "cache": True, "fastmath": False}
 
 
+def _source_hash() -> str:
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+SOURCE_HASH = _source_hash()
+
+
+def cache_dir() -> str:
+    """The folder holding this code version's compiled kernels."""
+    base = (
+        os.environ.get("RAILSWEEP_NUMBA_CACHE")
+        or os.environ.get("NUMBA_CACHE_DIR")
+        or str(Path.home() / ".cache" / "railsweep" / "numba")
+    )
+    return str(Path(base) / SOURCE_HASH)
+
+
+def _jit(func, **extra):
+    # Numba picks the cache locator when the dispatcher is created, so point it at our folder
+    # for the duration of the decoration only (other libraries' caches are left alone).
+    old = _numba_config.CACHE_DIR
+    _numba_config.CACHE_DIR = cache_dir()
+    try:
+        return numba.njit(**extra, **JIT_OPTIONS)(func)
+    finally:
+        _numba_config.CACHE_DIR = old
+
+
 def kernel(func):
     """Compile ``func`` as a physics kernel with the project's Numba options."""
-    return numba.njit(**JIT_OPTIONS)(func)
+    return _jit(func)
 
 
 def inline_kernel(func):
-    """Compile a small helper that kernels call in their inner loop (inlined by LLVM)."""
-    return numba.njit(inline="always", **JIT_OPTIONS)(func)
+    """Compile a small helper that kernels call in their inner loop (inlined into the caller's IR)."""
+    return _jit(func, inline="always")

@@ -91,3 +91,32 @@ def test_unknown_command_and_config(capsys):
     assert "khy: linear" in out and "# hash:" in out
     assert main(["waves"]) == 0
     assert "sine" in capsys.readouterr().out.split()
+
+
+SIM_KEYS = ["derailed", "t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv", "psd", "si", "fs",
+            "teq_prime", "duration", "n_steps", "wall_time"]
+
+
+def test_simulate_cli_derailing_case_json_plot_netcdf(tmp_path, capsys):
+    png, nc = tmp_path / "run.png", tmp_path / "run.nc"
+    code = main(["simulate", "vehicle=A", "speed_kmh=260", "wave=sine", "wave.frequency=1.0",
+                 "wave.amplitude_gal=900", "structure.feq=1.0", "structure.khy=0.3",
+                 "--plot", str(png), "--netcdf", str(nc)])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert list(data) == SIM_KEYS
+    assert data["derailed"] is True and 0 < data["t_derail"] < data["duration"]
+    assert data["max_lateral"] >= 0.07
+    assert png.stat().st_size > 10_000
+    import xarray as xr
+
+    ds = xr.open_dataset(nc)
+    assert ds.lateral.attrs["units"] == "m"
+    assert "config_hash" in ds.attrs
+    assert ds.sizes["wheelset"] == 4 and ds.sizes["wheel"] == 8
+
+
+def test_simulate_cli_bad_vehicle_exit_2(capsys):
+    assert main(["simulate", "vehicle=Z"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "vehicle=Z" in err and len(err.splitlines()) == 1
