@@ -17,7 +17,7 @@ hertz_g: 5.18e-08  # DESIGN §8: 4.57e-8 R^-0.149 at R = 0.43 m
 creep_f11: 10000000.0  # Kalker linear theory, G ab C11 at 56 kN (~1e7 N)
 creep_f22: 9000000.0  # Kalker linear theory, G ab C22 at 56 kN (~0.9e7 N)
 creep_ref_load: 56000.0  # static wheel load of a 46 t car
-rail_tilt_stiffness: 30000000.0  # assumed 10-100 MN/m; calibration candidate, not yet calibrated
+rail_tilt_stiffness: 30000000.0  # calibrated (was 30000000.0, kept): scanned 15/30/50 MN/m on the calibration subset (vehicle A, 10 Hz linear structure, 260 km/h, sine 0.5/1.0/2.0 Hz), docs/validation-vehicle.md; plausible 10-100 MN/m
 contact_damping: 20000.0  # assumed
 table_step: 0.0001  # numerical choice
 table_range: 0.095  # numerical choice (> 70 mm derailment bound)

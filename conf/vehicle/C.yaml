@@ -35,8 +35,8 @@ air_spring_cy: 5000.0  # assumed
 lateral_damper_c: 55000.0  # DESIGN §8 public range (typical EMU/Shinkansen data)
 yaw_damper_c: 400000.0  # assumed
 anti_roll_k: 1200000.0  # assumed (anti-roll bar of a bolsterless bogie)
-sec_lat_gap: 0.03  # assumed 20-40 mm; calibration candidate, not yet calibrated
-sec_lat_k: 2000000.0  # assumed 1-10 MN/m; calibration candidate, not yet calibrated
+sec_lat_gap: 0.03  # calibrated (was 0.03, kept): scanned 25/30/35 mm on the calibration subset (vehicle A, 10 Hz linear structure, 260 km/h, sine 0.5/1.0/2.0 Hz), docs/validation-vehicle.md; plausible 20-40 mm
+sec_lat_k: 3500000.0  # calibrated (was 2000000.0): scanned 2/3.5/5/7 MN/m on the calibration subset, best dt-converged point (vehicle A only; B, C take the same stopper), docs/validation-vehicle.md; plausible 1-10 MN/m rubber stop
 prim_lat_gap: 0.005  # assumed
 prim_lat_k: 10000000.0  # assumed
 sec_vert_gap: 0.04  # assumed
