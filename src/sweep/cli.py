@@ -27,6 +27,8 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     "simulate": ("sweep.single", "simulate_command", "one vehicle-structure run: derailment, indices (JSON)"),
     "waves": ("sweep.single", "waves_command", "list the built-in waves"),
     "config": ("sweep.single", "config_command", "print the resolved config for the given overrides"),
+    "plan": ("sweep.runner", "plan_command", "per-study dims, case counts, batches and a core-hour estimate"),
+    "run": ("sweep.runner", "run_command", "run or resume the sweep of the selected studies (Zarr stores)"),
 }
 
 

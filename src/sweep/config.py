@@ -44,6 +44,8 @@ GROUPS: dict[str, tuple[str, str]] = {
     "contact": ("models.contact:WheelRailParams", "default"),
     "track": ("models.track:TrackParams", "straight"),
     "cluster": ("sweep.backends:ClusterSpec", "local"),
+    "study": ("sweep.grid:StudySpec", "all"),
+    "preset": ("sweep.grid:PresetSpec", "quick"),
 }
 
 
@@ -68,6 +70,8 @@ SCALARS: dict[str, tuple[Any, Any, str]] = {
     "speed_kmh": (float, 260.0, "train speed [km/h]"),
     "out": (typing.Optional[str], None, "output folder; default results/<preset>"),
     "rigid_track": (bool, False, "no structure under the track (differential-displacement runs)"),
+    "search": (str, "grid", "sweep search: grid (every ladder step) or adaptive (walk each limit line)"),
+    "overwrite": (bool, False, "replace existing result stores instead of resuming them"),
 }
 
 

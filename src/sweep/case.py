@@ -1,0 +1,385 @@
+"""Run one batch of cases in a worker: :func:`run_batch` (a top-level, picklable function).
+
+A batch is one store chunk: a few whole limit lines (see :mod:`sweep.grid`). The worker builds
+each case's inputs from the small, picklable :class:`StudyContext` (frozen parameter objects and
+the grid spec) and the block's coordinates, calls :func:`models.simulate.simulate`, and returns
+the per-case scalars as chunk-shaped arrays in a :class:`BatchResult`. Workers never write to the
+store; the driver does, as results arrive.
+
+Each case is timed (``wall_time``, includes building its input). An exception in one case does
+not stop the batch: the case gets status ``failed`` and the exception text as its reason; a
+simulation that reports ``status='unstable'`` gets status ``unstable``. Along each line the
+search (:mod:`sweep.search`) decides which cases run; the others are marked ``skipped``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import math
+import os
+import socket
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sweep.grid import KMH, MRAD, StudyPlan, parse_shape
+
+# status codes of the per-case `status` array
+MISSING, OK, UNSTABLE, FAILED, SKIPPED, ABSENT = 0, 1, 2, 3, 4, 5
+STATUS_NAMES: dict[int, str] = {MISSING: "missing", OK: "ok", UNSTABLE: "unstable",
+                                FAILED: "failed", SKIPPED: "skipped", ABSENT: "absent"}
+
+# per-case float outputs, in store order (derailed and status are separate)
+FLOAT_VARS: tuple[str, ...] = ("t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv",
+                               "psd", "si", "fs", "teq_prime", "residual", "wall_time")
+
+DEFAULT_MODEL = "models.simulate:simulate"
+DIFFERENTIAL_DT = 0.01  # sampling of the (zero) ground input of differential cases [s]
+
+_WARM = False
+
+
+@dataclass(frozen=True)
+class StudyContext:
+    """What a worker needs besides the block coordinates (small and picklable).
+
+    Attributes
+    ----------
+    study : str
+        Study name.
+    grid : Any
+        The study's grid spec (:mod:`sweep.grid`).
+    vehicles : dict
+        Vehicle option name -> frozen ``VehicleParams``.
+    contact, structure, track, wave, solver : Any
+        Frozen base parameter objects of the config (``WheelRailParams``, ``StructureParams``,
+        ``TrackParams``, ``WaveSpec``, ``SolverSpec``).
+    search : str
+        ``'grid'`` or ``'adaptive'``.
+    model : str
+        ``"module:function"`` with the signature of :func:`models.simulate.simulate`.
+    lead_axle : dict
+        Vehicle name -> position of its leading wheelset at t = 0 along the track [m].
+    """
+
+    study: str
+    grid: Any
+    vehicles: dict
+    contact: Any
+    structure: Any
+    track: Any
+    wave: Any
+    solver: Any
+    search: str = "grid"
+    model: str = DEFAULT_MODEL
+    lead_axle: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class BatchPayload:
+    """One batch: the context, the block index and the block's coordinates.
+
+    Attributes
+    ----------
+    context : StudyContext
+        Shared parameters.
+    block : tuple of int
+        Chunk-grid index of the block.
+    slices : tuple of slice
+        Index ranges of the block in the cube.
+    dims : tuple of str
+        Cube dims.
+    line_dim : str
+        Dimension of the limit lines.
+    coords : dict
+        Coordinates of the block (dim -> 1-D array).
+    amplitude : ndarray or None
+        Vibration: amplitude(wave, step) of the block [m/s^2]; coupled: amplitude(step).
+    valid : ndarray of bool
+        Which cells of the block are cases.
+    """
+
+    context: StudyContext
+    block: tuple[int, ...]
+    slices: tuple[slice, ...]
+    dims: tuple[str, ...]
+    line_dim: str
+    coords: dict
+    amplitude: np.ndarray | None
+    valid: np.ndarray
+
+
+@dataclass
+class BatchResult:
+    """Outputs of one batch, chunk-shaped.
+
+    Attributes
+    ----------
+    study : str
+        Study name.
+    block : tuple of int
+        Chunk-grid index.
+    slices : tuple of slice
+        Index ranges in the cube.
+    derailed : ndarray of bool
+        Derailment flags.
+    values : dict
+        Float outputs (:data:`FLOAT_VARS`) [SI units], NaN where not run.
+    status : ndarray of uint8
+        Status codes (:data:`STATUS_NAMES`).
+    limit_index : ndarray of int32
+        Per line: smallest derailing step index, -1 if none.
+    monotone : ndarray of bool
+        Per line: the evaluated cases are consistent with a monotone line.
+    reasons : list
+        ``(index tuple within the block, status code, reason)`` of every unstable/failed case.
+    n_run : int
+        Cases simulated.
+    host : str
+        Worker host and pid.
+    """
+
+    study: str
+    block: tuple[int, ...]
+    slices: tuple[slice, ...]
+    derailed: np.ndarray
+    values: dict
+    status: np.ndarray
+    limit_index: np.ndarray
+    monotone: np.ndarray
+    reasons: list = field(default_factory=list)
+    n_run: int = 0
+    host: str = ""
+
+
+def load_model(path: str):
+    """Import ``"module:function"``."""
+    module, name = path.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def warmup(model: str = DEFAULT_MODEL) -> None:
+    """Compile the model's kernels once in this process (no-op after the first call)."""
+    global _WARM
+    if _WARM:
+        return
+    module = importlib.import_module(model.split(":")[0])
+    warm = getattr(module, "warmup", None)
+    if warm is not None:
+        warm()
+    _WARM = True
+
+
+# ------------------------------------------------------------------------------------------
+# building the inputs of one case
+# ------------------------------------------------------------------------------------------
+def _sine(ctx: StudyContext, frequency: float, amplitude: float):
+    from models.excitation import SineWaveParams, sine_record
+
+    w = ctx.wave
+    params = SineWaveParams(frequency=float(frequency), amplitude=float(amplitude),
+                            front_cycles=int(w.front_cycles), main_cycles=int(w.main_cycles),
+                            rear_cycles=int(w.rear_cycles), taper=w.taper,
+                            dt=min(float(w.dt), 0.1 / float(frequency)), lead=float(w.lead),
+                            tail=float(w.tail))
+    return params, sine_record(params, name=f"sine-{frequency:g}Hz")
+
+
+def _seismic(name: str, amplitude: float):
+    from sweep.waves import WaveSpec, load_wave
+
+    return load_wave(WaveSpec(name=name)).scaled(float(amplitude))
+
+
+def _track(ctx: StudyContext, label: str, angle_rad: float, boundary: float | None = None):
+    kind, span = parse_shape(label)
+    changes: dict[str, Any] = {"shape": kind, "angle_mrad": float(angle_rad) / MRAD}
+    if span is not None:
+        changes["span"] = span
+    if boundary is not None:
+        changes["boundary_position"] = boundary
+    return dataclasses.replace(ctx.track, **changes)
+
+
+def _t_end(ctx: StudyContext, duration: float | None) -> float | None:
+    t = duration
+    if ctx.solver.t_end is not None:
+        t = ctx.solver.t_end if t is None else min(t, ctx.solver.t_end)
+    return t
+
+
+def lead_axle_position(vehicle: Any, contact: Any) -> float:
+    """Position of the leading wheelset at t = 0 along the track [m] (the car runs in +x)."""
+    try:
+        from models.vehicle import vehicle_model
+
+        return float(np.max(vehicle_model(vehicle, contact).x_wheelset))
+    except (ImportError, AttributeError, TypeError):
+        return 0.0
+
+
+# Stiff linear structure of the coupled study with `structure: false`: its top follows the
+# ground (dynamic amplification 1.01 at 2 Hz), so the sine acts at the track.
+QUASI_RIGID_FEQ = 20.0
+
+
+def case_inputs(p: BatchPayload, idx: tuple[int, ...]) -> dict:
+    """Arguments of :func:`models.simulate.simulate` for the cell ``idx`` of the block."""
+    ctx = p.context
+    c = {d: p.coords[d][i] for d, i in zip(p.dims, idx, strict=True)}
+    g = ctx.grid
+    if ctx.study == "vibration":
+        khy = float(c["khy"])
+        structure = dataclasses.replace(ctx.structure, feq=float(c["feq"]),
+                                        khy="linear" if math.isinf(khy) else khy)
+        amp = float(p.amplitude[idx[p.dims.index("wave")], idx[p.dims.index("step")]])
+        wave = str(c["wave"])
+        if wave.startswith("sine-"):
+            freq = float(wave.removeprefix("sine-").removesuffix("Hz"))
+            _, rec = _sine(ctx, freq, amp)
+        else:
+            rec = _seismic(wave, amp)
+        duration = rec.duration if g.max_duration is None else min(rec.duration, g.max_duration)
+        return dict(vehicle=ctx.vehicles[str(c["vehicle"])], wheel_rail=ctx.contact,
+                    structure=structure, ground_acc=rec.acc, dt_input=rec.dt,
+                    speed_m_s=float(g.speed_kmh) * KMH, track=None,
+                    t_end=_t_end(ctx, duration))
+    if ctx.study == "differential":
+        from sweep.grid import differential_duration
+
+        v = float(c["speed"])
+        vehicle = ctx.vehicles[str(c["vehicle"])]
+        track = _track(ctx, str(c["shape"]), float(c["angle"]))
+        kind, span = parse_shape(str(c["shape"]))
+        lead = ctx.lead_axle.get(str(c["vehicle"]), 0.0)
+        t = differential_duration(g, v, kind, float(track.span),
+                                  float(track.boundary_position) - lead)
+        n = int(math.ceil(t / DIFFERENTIAL_DT)) + 1
+        return dict(vehicle=vehicle, wheel_rail=ctx.contact, structure=None,
+                    ground_acc=np.zeros(n), dt_input=DIFFERENTIAL_DT, speed_m_s=v, track=track,
+                    t_end=_t_end(ctx, (n - 1) * DIFFERENTIAL_DT))
+    # coupled
+    from models.excitation import main_phase_window
+
+    v = float(c["speed"])
+    f = float(c["frequency"])
+    amp = float(p.amplitude[idx[p.dims.index("step")]])
+    params, rec = _sine(ctx, f, amp)
+    t0, t1 = main_phase_window(params)
+    cycle = int(g.kink_cycle) % int(params.main_cycles)
+    t_kink = t0 + (cycle + float(c["phase"]) / (2 * math.pi)) / f
+    vehicle = ctx.vehicles[g.vehicle]
+    boundary = ctx.lead_axle.get(g.vehicle, 0.0) + v * t_kink
+    track = _track(ctx, str(c["shape"]), float(c["angle"]), boundary=boundary)
+    structure = ctx.structure if g.structure else dataclasses.replace(
+        ctx.structure, feq=QUASI_RIGID_FEQ, khy="linear", khmax=None)
+    return dict(vehicle=vehicle, wheel_rail=ctx.contact, structure=structure, ground_acc=rec.acc,
+                dt_input=rec.dt, speed_m_s=v, track=track, t_end=_t_end(ctx, rec.duration))
+
+
+def kink_time(p: BatchPayload, idx: tuple[int, ...]) -> float:
+    """Coupled study: time at which the leading wheelset crosses the first kink [s]."""
+    args = case_inputs(p, idx)
+    lead = p.context.lead_axle.get(p.context.grid.vehicle, 0.0)
+    return (float(args["track"].boundary_position) - lead) / float(args["speed_m_s"])
+
+
+def run_case(p: BatchPayload, idx: tuple[int, ...], model) -> tuple[dict, int, str]:
+    """Simulate one cell; returns (outputs, status code, reason). Never raises."""
+    t0 = time.perf_counter()
+    out: dict[str, Any] = {"derailed": False, **{k: math.nan for k in FLOAT_VARS}}
+    try:
+        args = case_inputs(p, idx)
+        dt = p.context.solver.dt
+        r = model(args.pop("vehicle"), args.pop("wheel_rail"), args.pop("structure"),
+                  args.pop("ground_acc"), args.pop("dt_input"), args.pop("speed_m_s"),
+                  args.pop("track"), dt=dt, t_end=args.pop("t_end"), histories=False)
+        out["derailed"] = bool(r.derailed)
+        for k in FLOAT_VARS:
+            if k != "wall_time":
+                v = getattr(r, k, math.nan)
+                out[k] = math.nan if v is None else float(v)
+        status = OK if getattr(r, "status", "ok") == "ok" else UNSTABLE
+        reason = "" if status == OK else (str(getattr(r, "reason", "")) or "unstable")
+    except Exception as exc:  # noqa: BLE001 - one failing case must not stop the batch
+        status, reason = FAILED, f"{type(exc).__name__}: {exc}".strip().splitlines()[0]
+    out["wall_time"] = time.perf_counter() - t0
+    return out, status, reason
+
+
+def run_batch(payload: BatchPayload) -> BatchResult:
+    """Run the cases of one block (one store chunk of whole limit lines).
+
+    Parameters
+    ----------
+    payload : BatchPayload
+        The block and its context.
+
+    Returns
+    -------
+    BatchResult
+        Chunk-shaped outputs; skipped and padding cells hold NaN / False.
+    """
+    from sweep.search import walk_line
+
+    ctx = payload.context
+    warmup(ctx.model)
+    model = load_model(ctx.model)
+    shape = payload.valid.shape
+    la = payload.dims.index(payload.line_dim)
+    derailed = np.zeros(shape, bool)
+    values = {k: np.full(shape, np.nan) for k in FLOAT_VARS}
+    status = np.where(payload.valid, SKIPPED, ABSENT).astype(np.uint8)
+    line_shape = shape[:la] + shape[la + 1:]
+    limit = np.full(line_shape, -1, np.int32)
+    monotone = np.ones(line_shape, bool)
+    reasons: list = []
+    n_run = 0
+    guess = None
+    for line in np.ndindex(*line_shape):
+        def cell(i: int, line=line) -> tuple[int, ...]:
+            return line[:la] + (i,) + line[la:]
+
+        steps = [i for i in range(shape[la]) if payload.valid[cell(i)]]
+
+        def evaluate(k: int, steps=steps, cell=cell) -> bool:
+            nonlocal n_run
+            idx = cell(steps[k])
+            out, code, reason = run_case(payload, idx, model)
+            n_run += 1
+            derailed[idx] = out["derailed"]
+            for name in FLOAT_VARS:
+                values[name][idx] = out[name]
+            status[idx] = code
+            if code != OK:
+                reasons.append((idx, code, reason))
+            return bool(out["derailed"]) and code == OK
+
+        if not steps:
+            continue
+        lim, mono = walk_line(len(steps), evaluate, ctx.search, guess=guess)
+        limit[line] = steps[lim] if lim >= 0 else -1
+        monotone[line] = mono
+        guess = lim if lim >= 0 else len(steps) - 1
+    return BatchResult(ctx.study, payload.block, payload.slices, derailed, values, status, limit,
+                       monotone, reasons, n_run, f"{socket.gethostname()}:{os.getpid()}")
+
+
+def make_payloads(plan: StudyPlan, context: StudyContext,
+                  blocks: list[tuple[int, ...]] | None = None) -> list[BatchPayload]:
+    """One payload per block (default: every block of the plan)."""
+    out = []
+    amp = plan.aux_coords.get("amplitude")
+    for b in plan.blocks() if blocks is None else blocks:
+        sl = plan.block_slices(b)
+        coords = {d: plan.coords[d][s] for d, s in zip(plan.dims, sl, strict=True)}
+        a = None
+        if amp is not None:
+            adims, avals, _ = amp
+            a = avals[tuple(sl[plan.dims.index(d)] for d in adims)]
+        out.append(BatchPayload(context, b, sl, plan.dims, plan.line_dim, coords, a,
+                                plan.valid[sl]))
+    return out

@@ -1,0 +1,200 @@
+"""``railsweep plan`` and ``railsweep run``: config -> plan -> batches on a backend -> stores.
+
+``railsweep run`` with no arguments runs the ``quick`` preset of all three studies on a Dask
+LocalCluster and writes ``results/quick/{vibration,differential,coupled}.zarr``. Keys::
+
+    study=vibration|differential|coupled|all   preset=smoke|quick|paper   search=grid|adaptive
+    cluster=sync|local|address|slurm|pbs|ray    out=PATH (default results/<preset>)
+    overwrite=true                              (replace stores instead of resuming them)
+
+Everything is validated before the first case runs (unknown vehicle, feq <= 0, khmax < khy, an
+empty axis, an unknown cluster ... give one line and exit code 2). Rerunning the same command
+resumes: only blocks with missing cases run, and the final stores equal an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+from sweep.case import DEFAULT_MODEL, FAILED, OK, SKIPPED, UNSTABLE, StudyContext
+from sweep.config import RailsweepConfig, compose, group_options
+from sweep.grid import Plan, plan
+
+
+def _vehicle_params(cfg: RailsweepConfig, overrides: list[str], names: set[str]) -> dict:
+    """Frozen VehicleParams for every vehicle option a grid uses (user vehicle.* kept)."""
+    out = {}
+    chosen = cfg.choices.get("vehicle")
+    rest = [o for o in overrides if o.split("=", 1)[0].lstrip("+~") != "vehicle"]
+    for name in sorted(names):
+        if name == chosen:
+            out[name] = cfg.vehicle
+        else:
+            out[name] = compose([*rest, f"vehicle={name}"]).vehicle
+    return out
+
+
+def _used_vehicles(cfg: RailsweepConfig) -> set[str]:
+    s = cfg.study
+    names: set[str] = set()
+    if "vibration" in s.names:
+        names |= set(s.vibration.vehicles)
+    if "differential" in s.names:
+        names |= set(s.differential.vehicles)
+    if "coupled" in s.names:
+        names.add(s.coupled.vehicle)
+    return names
+
+
+def _check_structures(cfg: RailsweepConfig) -> None:
+    """Build every structure of the vibration grid so khmax < khy etc. fail now."""
+    if "vibration" not in cfg.study.names:
+        return
+    import math
+
+    from sweep.grid import khy_value
+
+    g = cfg.study.vibration
+    for k in g.khy:
+        for f in g.feq:
+            v = khy_value(k)
+            dataclasses.replace(cfg.structure, feq=float(f),
+                                khy="linear" if math.isinf(v) else v)
+
+
+def build(overrides: list[str]) -> tuple[RailsweepConfig, Plan, dict[str, StudyContext]]:
+    """Compose, validate and plan; returns (config, plan, study contexts). No I/O."""
+    cfg = compose(overrides)
+    known = group_options("vehicle") or None
+    p = plan(cfg.study, search=cfg.search, preset=cfg.preset.name, known_vehicles=known,
+             default_span=float(cfg.track.span), boundary=float(cfg.track.boundary_position))
+    _check_structures(cfg)
+    vehicles = _vehicle_params(cfg, overrides, _used_vehicles(cfg)) if "vehicle" in \
+        cfg.groups else {}
+    from sweep.case import lead_axle_position
+
+    lead = {n: lead_axle_position(v, cfg.groups.get("contact")) for n, v in vehicles.items()}
+    contexts = {}
+    for name in p.studies:
+        contexts[name] = StudyContext(
+            study=name, grid=getattr(cfg.study, name), vehicles=vehicles,
+            contact=cfg.groups.get("contact"), structure=cfg.structure, track=cfg.groups.get("track"),
+            wave=cfg.wave, solver=cfg.solver, search=cfg.search, model=DEFAULT_MODEL,
+            lead_axle=lead)
+    return cfg, p, contexts
+
+
+def out_dir(cfg: RailsweepConfig) -> Path:
+    """Output folder: ``out=`` or ``results/<preset>``."""
+    return Path(cfg.out) if cfg.out else Path("results") / cfg.preset.name
+
+
+def plan_command(overrides: list[str], args: argparse.Namespace) -> int:
+    """Print the per-study dims, case counts, batches and a core-hour estimate."""
+    cfg, p, _ = build(overrides)
+    print(p.describe())
+    print(f"stores under {out_dir(cfg)}/ : " + ", ".join(f"{n}.zarr" for n in p.studies))
+    return 0
+
+
+def run_command(overrides: list[str], args: argparse.Namespace) -> int:
+    """Run (or resume) the sweep of the selected studies; print a summary."""
+    return run(overrides, quiet=bool(getattr(args, "quiet", False)))
+
+
+def run_command_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> int:
+    """Run the sweep described by ``overrides`` (see :func:`run_command`).
+
+    Parameters
+    ----------
+    overrides : list of str
+        Hydra-style overrides.
+    quiet : bool
+        Suppress the progress bar.
+    model : str, optional
+        ``"module:function"`` replacing :func:`models.simulate.simulate` (tests).
+    """
+    from tqdm import tqdm
+
+    from sweep.backends import open_backend
+    from sweep.case import make_payloads, run_batch
+    from sweep.store import open_store
+
+    t_start = time.perf_counter()
+    cfg, p, contexts = build(overrides)
+    if model is not None:
+        contexts = {k: dataclasses.replace(c, model=model) for k, c in contexts.items()}
+    out = out_dir(cfg)
+    stores = {name: open_store(out / f"{name}.zarr", sp, cfg, search=cfg.search,
+                               preset=cfg.preset.name, overwrite=bool(cfg.overwrite))
+              for name, sp in p.studies.items()}
+    payloads, owners = [], []
+    todo = 0
+    for name, store in stores.items():
+        blocks = store.missing_blocks()
+        for pl in make_payloads(p.studies[name], contexts[name], blocks):
+            payloads.append(pl)
+            owners.append(name)
+            todo += int(pl.valid.sum())
+    total = p.n_cases
+    print(f"railsweep run: preset={cfg.preset.name} search={cfg.search} "
+          f"studies={','.join(p.studies)} -> {out}/", file=sys.stderr)
+    print(f"  {total:,} cases in {sum(len(s.blocks()) for s in p.studies.values())} batches; "
+          f"{todo:,} cases in {len(payloads)} batches to run", file=sys.stderr)
+    stats = {"run": 0, "skipped": 0, "failed": 0, "unstable": 0, "case_time": 0.0}
+    if payloads:
+        model_path = contexts[owners[0]].model
+        with open_backend(cfg.cluster) as backend:
+            link = getattr(backend, "dashboard_link", None)
+            if link:
+                print(f"  dashboard: {link}", file=sys.stderr)
+            if hasattr(backend, "warmup"):
+                backend.warmup(_Warmup(model_path))
+            bar = tqdm(total=todo, unit="case", disable=quiet, file=sys.stderr, smoothing=0.1,
+                       desc="cases")
+
+            def on_done(i: int, result) -> None:
+                stores[owners[i]].write(result)
+                st = result.status
+                stats["run"] += result.n_run
+                stats["skipped"] += int((st == SKIPPED).sum())
+                stats["failed"] += int((st == FAILED).sum())
+                stats["unstable"] += int((st == UNSTABLE).sum())
+                wt = result.values["wall_time"]
+                stats["case_time"] += float(wt[wt == wt].sum())
+                bar.set_postfix(run=stats["run"], skipped=stats["skipped"], refresh=False)
+                bar.update(int(((st == OK) | (st == SKIPPED) | (st == FAILED)
+                                | (st == UNSTABLE)).sum()))
+
+            backend.map_batches(run_batch, payloads, on_done)
+            bar.close()
+    wall = time.perf_counter() - t_start
+    for name, store in stores.items():
+        c = store.counts()
+        print(f"  {name:<13} ok={c['ok']:,} unstable={c['unstable']:,} failed={c['failed']:,} "
+              f"skipped={c['skipped']:,} missing={c['missing']:,}  -> {store.path}",
+              file=sys.stderr)
+    per = stats["case_time"] / stats["run"] if stats["run"] else float("nan")
+    print(f"  simulated {stats['run']:,} cases ({per:.3g} s/case), wall {wall:.1f} s",
+          file=sys.stderr)
+    return 0
+
+
+@dataclasses.dataclass(frozen=True)
+class _Warmup:
+    """Picklable warm-up callable for the backends (compiles the kernels once per worker)."""
+
+    model: str
+
+    def __call__(self) -> None:
+        from sweep.case import warmup
+
+        warmup(self.model)

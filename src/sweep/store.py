@@ -1,0 +1,346 @@
+"""One Zarr v3 result store per study and run: template, whole-chunk writes, resume, provenance.
+
+Layout of ``<out>/<study>.zarr`` (``consolidated=False``)::
+
+    dims      vibration (vehicle, khy, feq, wave, step) · differential (vehicle, speed, shape,
+              angle) · coupled (speed, shape, angle, frequency, phase, step)
+    per case  derailed, t_derail, max_lateral, max_lift, psa, psa_rel, psv, psd, si, fs,
+              teq_prime, residual, wall_time, status (0 missing, 1 ok, 2 unstable, 3 failed,
+              4 skipped by the adaptive search, 5 absent: not a case, e.g. beyond a sine ladder)
+    per line  limit_index (smallest derailing step, -1 none), monotone
+    attrs     resolved config YAML, config hashes, search, preset, package and code versions
+
+``<out>/<study>.reasons.jsonl`` keeps the reason of every unstable or failed case (one JSON
+object a line; :func:`read_reasons`).
+
+Life cycle: :func:`open_store` writes the template first (a lazily defined dataset,
+``to_zarr(compute=False)``: metadata only) or reopens an existing store after checking its
+config hash and layout. The driver then writes each finished batch with :meth:`StudyStore.write`:
+whole chunks only (checked), data first, the reasons next, ``status`` last, each chunk file
+written atomically by Zarr. So a case counts as done only once all its outputs are on disk: a
+crash or kill loses no finished batch, and rerunning the same command runs only the blocks that
+still have missing cases (:meth:`StudyStore.missing_blocks`).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import importlib.metadata
+import json
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sweep.case import FLOAT_VARS, MISSING, STATUS_NAMES, BatchResult
+from sweep.config import ConfigError, RailsweepConfig
+from sweep.grid import StudyPlan
+
+# name -> (units, long_name)
+VARIABLES: dict[str, tuple[str, str]] = {
+    "derailed": ("1", "derailment (lateral wheel-rail displacement beyond the limit)"),
+    "t_derail": ("s", "time of derailment (NaN if none)"),
+    "max_lateral": ("m", "maximum |lateral wheel-rail relative displacement|"),
+    "max_lift": ("m", "maximum wheel lift"),
+    "psa": ("m/s^2", "peak absolute structure-top acceleration PSA"),
+    "psa_rel": ("m/s^2", "peak structure-top acceleration relative to the base"),
+    "psv": ("m/s", "peak structure-top velocity relative to the base PSV"),
+    "psd": ("m", "peak structure-top displacement relative to the base PSD"),
+    "si": ("m/s", "SI value of the structure-top acceleration"),
+    "fs": ("Hz", "predominant frequency of the structure-top acceleration"),
+    "teq_prime": ("s", "equivalent period T'eq = 2 pi sqrt(PSD/PSA)"),
+    "residual": ("m", "residual structure displacement"),
+    "wall_time": ("s", "wall-clock time of the case"),
+    "status": ("1", "case status"),
+}
+LINE_VARIABLES: dict[str, tuple[str, str]] = {
+    "limit_index": ("1", "index along the line of the smallest derailing case (-1: none)"),
+    "monotone": ("1", "the evaluated cases of the line are consistent with a monotone limit"),
+}
+HASH_EXCLUDE: tuple[str, ...] = ("cluster", "out", "overwrite", "study", "preset")
+PACKAGES: tuple[str, ...] = ("railsweep", "numpy", "numba", "scipy", "xarray", "zarr", "dask",
+                             "distributed", "hydra-core", "omegaconf")
+
+
+def study_hash(cfg: RailsweepConfig, study: str) -> str:
+    """Config hash of one study's store.
+
+    The resolved config without ``cluster`` and ``out`` (``cfg.hash_without``), without the
+    study/preset selection and without the other studies' grids, plus this study's grid: so
+    ``study=vibration`` and ``study=all`` of the same preset share the vibration store, and any
+    change that can alter this study's results (a grid axis, a model parameter, the search, the
+    solver) gives a different hash.
+    """
+    import yaml
+
+    data = yaml.safe_load(cfg.yaml)
+    grid = (data.get("study") or {}).get(study)
+    base = cfg.hash_without(*HASH_EXCLUDE)
+    text = base + "\n" + yaml.safe_dump(grid, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def code_version() -> str:
+    """``git describe --always --dirty`` of the source tree, or the package version."""
+    from sweep import __version__
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        out = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty", "--tags"],
+                             capture_output=True, text=True, timeout=10)
+        if out.returncode == 0 and out.stdout.strip():
+            return f"{__version__}+git.{out.stdout.strip()}"
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return __version__
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of the packages that shape the results."""
+    out = {}
+    for p in PACKAGES:
+        try:
+            out[p] = importlib.metadata.version(p)
+        except importlib.metadata.PackageNotFoundError:
+            out[p] = "not installed"
+    return out
+
+
+def reasons_path(path: str | Path) -> Path:
+    """The reason file that belongs to a store."""
+    p = Path(path)
+    return p.with_name(p.name.removesuffix(".zarr") + ".reasons.jsonl")
+
+
+def read_reasons(path: str | Path) -> list[dict]:
+    """Reasons of unstable/failed cases of a store (the last entry per case wins)."""
+    rp = reasons_path(path)
+    if not rp.exists():
+        return []
+    out: dict[str, dict] = {}
+    for line in rp.read_text().splitlines():
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:  # a torn last line after a kill
+            continue
+        out[json.dumps(rec.get("index"), sort_keys=True)] = rec
+    return list(out.values())
+
+
+def _template(plan: StudyPlan, attrs: dict):
+    import dask.array as da
+    import xarray as xr
+
+    shape, chunks = plan.shape, plan.chunks
+    la = plan.line_axis
+    line_dims = plan.dims[:la] + plan.dims[la + 1:]
+    line_shape = shape[:la] + shape[la + 1:]
+    line_chunks = chunks[:la] + chunks[la + 1:]
+    data: dict[str, Any] = {
+        "derailed": (plan.dims, da.zeros(shape, dtype=bool, chunks=chunks)),
+        "status": (plan.dims, da.zeros(shape, dtype=np.uint8, chunks=chunks)),
+        "limit_index": (line_dims, da.full(line_shape, -1, dtype=np.int32, chunks=line_chunks)),
+        "monotone": (line_dims, da.zeros(line_shape, dtype=bool, chunks=line_chunks)),
+    }
+    for k in FLOAT_VARS:
+        data[k] = (plan.dims, da.full(shape, np.nan, chunks=chunks))
+    coords: dict[str, Any] = {d: (d, plan.coords[d]) for d in plan.dims}
+    for name, (dims, values, a) in plan.aux_coords.items():
+        coords[name] = xr.Variable(dims, values, attrs=a)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    for k, (u, ln) in {**VARIABLES, **LINE_VARIABLES}.items():
+        ds[k].attrs.update(units=u, long_name=ln)
+    ds["status"].attrs.update(flag_values=list(STATUS_NAMES),
+                              flag_meanings=" ".join(STATUS_NAMES.values()))
+    ds["derailed"].attrs["flag_meanings"] = "false true"
+    for d in plan.dims:
+        ds[d].attrs.update(_COORD_ATTRS.get((plan.name, d), _COORD_ATTRS.get(d, {})))
+    return ds
+
+
+_COORD_ATTRS: dict = {
+    "vehicle": {"units": "1", "long_name": "vehicle type"},
+    "khy": {"units": "1", "long_name": "yield seismic coefficient (inf: linear structure)"},
+    "feq": {"units": "Hz", "long_name": "yield natural frequency 1/Teq"},
+    "wave": {"units": "1", "long_name": "input wave"},
+    "step": {"units": "1", "long_name": "amplitude ladder step"},
+    "speed": {"units": "m/s", "long_name": "train speed"},
+    "shape": {"units": "1", "long_name": "track shape"},
+    "angle": {"units": "rad", "long_name": "angular rotation at the structure boundary"},
+    "frequency": {"units": "Hz", "long_name": "sine excitation frequency"},
+    "phase": {"units": "rad", "long_name": "sine phase at which the first kink is crossed"},
+}
+
+
+class StudyStore:
+    """An open result store of one study (driver side).
+
+    Parameters
+    ----------
+    path : Path
+        The ``.zarr`` directory.
+    plan : StudyPlan
+        Its plan (layout).
+    """
+
+    def __init__(self, path: Path, plan: StudyPlan):
+        self.path = Path(path)
+        self.plan = plan
+
+    def status(self) -> np.ndarray:
+        """The per-case status array as stored."""
+        import zarr
+
+        return np.asarray(zarr.open_array(str(self.path / "status"), mode="r")[...])
+
+    def missing_blocks(self) -> list[tuple[int, ...]]:
+        """Blocks with at least one valid case still missing (in plan order)."""
+        st = self.status()
+        out = []
+        for b in self.plan.blocks():
+            sl = self.plan.block_slices(b)
+            if np.any((st[sl] == MISSING) & self.plan.valid[sl]):
+                out.append(b)
+        return out
+
+    def _check_aligned(self, slices: tuple[slice, ...]) -> None:
+        for s, c, n, d in zip(slices, self.plan.chunks, self.plan.shape, self.plan.dims,
+                              strict=True):
+            if s.start % c != 0 or not (s.stop % c == 0 or s.stop == n) or s.stop - s.start > c:
+                raise ValueError(f"{self.path.name}: region {d}[{s.start}:{s.stop}] is not one "
+                                 f"whole chunk (chunk {c}, size {n})")
+
+    def write(self, r: BatchResult) -> None:
+        """Write one finished batch: whole chunks; data, then reasons, then status."""
+        import xarray as xr
+
+        plan = self.plan
+        self._check_aligned(r.slices)
+        la = plan.line_axis
+        line_dims = plan.dims[:la] + plan.dims[la + 1:]
+        region = {d: s for d, s in zip(plan.dims, r.slices, strict=True)}
+        data = {"derailed": (plan.dims, r.derailed),
+                "limit_index": (line_dims, r.limit_index.astype(np.int32)),
+                "monotone": (line_dims, r.monotone.astype(bool))}
+        for k in FLOAT_VARS:
+            data[k] = (plan.dims, r.values[k])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            xr.Dataset(data).to_zarr(self.path, region=region, consolidated=False,
+                                     zarr_format=3)
+        if r.reasons:
+            lines = []
+            for idx, code, reason in r.reasons:
+                gidx = tuple(int(s.start + i) for s, i in zip(r.slices, idx, strict=True))
+                key = {d: _jsonable(plan.coords[d][i]) for d, i in
+                       zip(plan.dims, gidx, strict=True)}
+                lines.append(json.dumps({"index": list(gidx), "case": key,
+                                         "status": STATUS_NAMES[code], "reason": reason}))
+            with open(reasons_path(self.path), "a") as f:
+                f.write("\n".join(lines) + "\n")
+                f.flush()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            xr.Dataset({"status": (plan.dims, r.status)}).to_zarr(
+                self.path, region=region, consolidated=False, zarr_format=3)
+
+    def counts(self) -> dict[str, int]:
+        """Number of cells per status name."""
+        st = self.status()
+        return {name: int(np.sum(st == code)) for code, name in STATUS_NAMES.items()}
+
+
+def _jsonable(v: Any) -> Any:
+    v = v.item() if isinstance(v, np.generic) else v
+    return None if isinstance(v, float) and not np.isfinite(v) else v
+
+
+def provenance(cfg: RailsweepConfig, plan: StudyPlan, search: str, preset: str) -> dict:
+    """Store attrs: resolved config, hashes, versions, layout."""
+    return {
+        "title": f"railsweep {plan.name} study",
+        "study": plan.name,
+        "search": search,
+        "preset": preset,
+        "config_hash": study_hash(cfg, plan.name),
+        "config_hash_full": cfg.hash_without("cluster", "out"),
+        "config_yaml": cfg.yaml,
+        "line_dim": plan.line_dim,
+        "n_cases": plan.n_cases,
+        "status_codes": json.dumps(STATUS_NAMES),
+        "reasons_file": reasons_path(Path(plan.name + ".zarr")).name,
+        "package_versions": json.dumps(package_versions()),
+        "code_version": code_version(),
+        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "reference": "Tokunaga, Narita, Goto, QR of RTRI 62(2), 2021, Table 1",
+    }
+
+
+def _refuse(path: Path, why: str) -> ConfigError:
+    return ConfigError(f"{path} {why}; rerun with overwrite=true to replace it, or choose "
+                       "another out=PATH")
+
+
+def open_store(path: str | Path, plan: StudyPlan, cfg: RailsweepConfig, search: str = "grid",
+               preset: str = "", overwrite: bool = False) -> StudyStore:
+    """Create the template of a store, or reopen one written with the same config.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``<out>/<study>.zarr``.
+    plan : StudyPlan
+        The study's plan.
+    cfg : RailsweepConfig
+        The resolved config (provenance, hash).
+    search, preset : str
+        For the attrs.
+    overwrite : bool
+        Replace an existing store (and its reasons file).
+
+    Raises
+    ------
+    ConfigError
+        The store exists with a different config hash or layout (one line saying what to do).
+    """
+    import zarr
+
+    path = Path(path)
+    want = study_hash(cfg, plan.name)
+    if path.exists() and overwrite:
+        shutil.rmtree(path)
+        reasons_path(path).unlink(missing_ok=True)
+    if path.exists():
+        try:
+            group = zarr.open_group(str(path), mode="r")
+            attrs = dict(group.attrs)
+        except Exception:  # noqa: BLE001 - anything unreadable is "not our store"
+            raise _refuse(path, "exists and is not a readable railsweep store") from None
+        have = attrs.get("config_hash")
+        if have != want:
+            raise _refuse(path, f"was written with a different config (hash {have}, now {want})")
+        status = group.get("status")
+        if status is None or tuple(status.shape) != plan.shape or \
+                tuple(status.chunks) != plan.chunks:
+            raise _refuse(path, "has a different layout (dims or chunks) than this plan")
+        return StudyStore(path, plan)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    reasons_path(path).unlink(missing_ok=True)
+    ds = _template(plan, provenance(cfg, plan, search, preset))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zarr: fixed-length strings have no v3 spec yet
+        ds.to_zarr(path, mode="w", compute=False, consolidated=False, zarr_format=3)
+    return StudyStore(path, plan)
+
+
+def open_result(path: str | Path):
+    """Open a study store as a labelled cube (``xr.open_zarr``, no consolidated metadata)."""
+    import xarray as xr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return xr.open_zarr(path, consolidated=False)

@@ -1,0 +1,102 @@
+"""Limit-line search: adaptive finds exactly the grid limits with far fewer cases."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sweep.runner import run
+from sweep.search import ADAPTIVE_MARGIN, limit_index, walk_line
+from sweep.store import open_result
+
+MODEL = "surrogate_model:simulate"
+
+
+def _lines(rng, count):
+    """Random lines obeying rule A(m): after the first derailment, safe gaps < m steps."""
+    for _ in range(count):
+        n = int(rng.integers(1, 40))
+        flags = np.zeros(n, bool)
+        first = int(rng.integers(-1, n))
+        if first >= 0:
+            flags[first:] = True
+            for _ in range(int(rng.integers(0, 4))):
+                if first + 1 < n:
+                    j = int(rng.integers(first + 1, n))
+                    flags[j:j + int(rng.integers(1, ADAPTIVE_MARGIN))] = False
+        s = "".join("X" if f else "." for f in flags)
+        if first >= 0 and "." * ADAPTIVE_MARGIN in s[first:]:
+            continue
+        yield flags
+
+
+def test_adaptive_equals_grid_on_random_lines():
+    rng = np.random.default_rng(1)
+    total_grid = total_adaptive = 0
+    for flags in _lines(rng, 5000):
+        truth = int(np.argmax(flags)) if flags.any() else -1
+        calls = []
+
+        def ev(k, flags=flags, calls=calls):
+            assert k not in calls, "a step was evaluated twice"
+            calls.append(k)
+            return bool(flags[k])
+
+        guess = int(rng.integers(0, len(flags))) if rng.random() < 0.7 else None
+        lim, mono = walk_line(len(flags), ev, "adaptive", guess=guess)
+        assert lim == truth, (flags, guess, calls)
+        g_lim, g_mono = walk_line(len(flags), lambda k, f=flags: bool(f[k]), "grid")
+        assert g_lim == truth
+        if mono:
+            assert g_mono or any(not flags[k] for k in range(truth, len(flags)))
+        total_grid += len(flags)
+        total_adaptive += len(calls)
+    assert total_adaptive * 2 < total_grid
+
+
+def test_grid_evaluates_every_step_once():
+    calls = []
+    lim, mono = walk_line(7, lambda k: calls.append(k) or k >= 4, "grid")
+    assert (lim, mono) == (4, True) and calls == list(range(7))
+    assert walk_line(5, lambda k: k in (1, 3, 4), "grid") == (1, False)
+    assert walk_line(4, lambda k: False, "adaptive") == (-1, True)
+
+
+def test_adaptive_good_guess_costs_margin_plus_one():
+    calls = []
+    lim, _ = walk_line(60, lambda k: calls.append(k) or k >= 30, "adaptive", guess=30)
+    assert lim == 30 and len(calls) == ADAPTIVE_MARGIN + 1
+
+
+def test_limit_index_smallest_ok_derailing_step():
+    derailed = np.array([[0, 0, 1, 1], [0, 0, 0, 0], [1, 0, 1, 1]], bool)
+    status = np.array([[1, 1, 1, 1], [1, 1, 1, 1], [2, 1, 1, 1]], np.uint8)  # unstable ignored
+    ds = xr.Dataset({"derailed": (("line", "step"), derailed), "status": (("line", "step"), status)})
+    assert limit_index(ds, "step").values.tolist() == [2, -1, 2]
+
+
+@pytest.mark.parametrize("study, axes", [
+    ("vibration", ["study.vibration.khy=[linear,0.3]", "study.vibration.feq=[0.5,1.0,1.5,2.0]",
+                   "study.vibration.waves=[synthetic-L2-spII-G1]",
+                   "study.vibration.sine_frequencies=[1.0]", "study.vibration.steps=40",
+                   "study.vibration.amplitude_min_gal=20", "study.vibration.amplitude_max_gal=2000",
+                   "study.vibration.max_duration=5"]),
+    ("coupled", ["study.coupled.angle_mrad=[0,5,10,20]", "study.coupled.frequency=[1.0,2.0]",
+                 "study.coupled.phase_deg=[0]", "study.coupled.speed_kmh=[300]",
+                 "study.coupled.shapes=[single]", "study.coupled.steps=21"]),
+])
+def test_adaptive_store_gives_grid_limits(tmp_path, study, axes):
+    """A small sweep through the real runner and stores (surrogate model, cluster=sync)."""
+    base = ["preset=smoke", f"study={study}", "cluster=sync", *axes]
+    assert run([*base, f"out={tmp_path / 'g'}"], quiet=True, model=MODEL) == 0
+    assert run([*base, f"out={tmp_path / 'a'}", "search=adaptive"], quiet=True, model=MODEL) == 0
+    g = open_result(tmp_path / "g" / f"{study}.zarr")
+    a = open_result(tmp_path / "a" / f"{study}.zarr")
+    dim = g.attrs["line_dim"]
+    assert (limit_index(g, dim) == limit_index(a, dim)).all()
+    assert (a["limit_index"] == limit_index(a, dim)).all()
+    run_g = int(np.isin(g.status, [1, 2, 3]).sum())
+    run_a = int(np.isin(a.status, [1, 2, 3]).sum())
+    assert run_a * 3 <= run_g, (run_a, run_g)
+    assert int((a.status == 4).sum()) == run_g - run_a  # unrun cases are marked skipped
+    # the pocket below the limit (non-monotone lines) is found, not skipped over
+    assert bool((~g["monotone"]).any())
