@@ -3,7 +3,7 @@
 Runs every study of docs/validation-vehicle.md and writes its figures to ``docs/figures/`` and
 its numbers to ``docs/validation-vehicle.json``::
 
-    python workflows/validate_vehicle.py            # everything, ~3-5 min on 2 processes
+    python workflows/validate_vehicle.py            # everything, ~1-2 min on 2 processes
     python workflows/validate_vehicle.py --procs 1  # one core
     python workflows/validate_vehicle.py --only sine,kink
 
@@ -15,7 +15,7 @@ Studies
                 the same near-rigid structure, vs Eq. (2) at T = 1/f; PSA at the limit.
 2. kink         single-angle theta_lim at 120-500 km/h for A, B, C vs 4700/V; fit c/V.
 3. mechanism    time histories of two derailing runs (A at 0.5 and 2.0 Hz, at their limits).
-4. convergence  1.0 and 2.0 Hz limits of A at dt = 2.5e-4 and 1.25e-4 s.
+4. convergence  0.5, 1.0 and 2.0 Hz limits of A at dt = 5e-4 (default), 2.5e-4 and 1.25e-4 s.
 5. spot         nonlinear structure (feq = 1 Hz, khy = 0.3) under sines, and two seismic
                 waves (synthetic-L2-spII-G3, p695-kobe-nishiakashi-000) scaled in PGA:
                 PSA at the limit vs Eq. (2) at T'eq.
@@ -61,7 +61,7 @@ SCAN_KT = (1.5e7, 3.0e7, 5.0e7)
 SCAN_GAP = (0.025, 0.035)  # at the chosen k, kt
 CHOSEN = {"sec_lat_k": 3.5e6, "rail_tilt_stiffness": 3.0e7, "sec_lat_gap": 0.03}  # = the YAML values
 TIE = 0.05  # rms log error treated as a tie in the calibration pick
-DT_CHECK = 1.25e-4  # the calibration subset's 2 Hz limit must also hold at half the step
+DT_CHECK = 2.5e-4  # the calibration subset's 2 Hz limit must also hold at half the (5e-4 s) step
 
 
 def eq2(T: float) -> float:
@@ -229,7 +229,7 @@ def cases_kink() -> list[dict]:
 
 def cases_convergence() -> list[dict]:
     return [{"study": "convergence", "kind": "sine", "label": "A", "vehicle": "A", "freq": f, "dt": dt}
-            for f in (1.0, 2.0) for dt in (2.5e-4, 1.25e-4)]
+            for f in CAL_FREQS for dt in (5e-4, 2.5e-4, 1.25e-4)]
 
 
 def cases_spot() -> list[dict]:
@@ -539,7 +539,7 @@ def fig_convergence(res):
     plt = _plt()
     rows = res["convergence"]
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    for f, m in zip((1.0, 2.0), "os", strict=True):
+    for f, m in zip(CAL_FREQS, "^os", strict=True):
         pts = sorted((r["dt"], r["limit"]) for r in rows if r["freq"] == f)
         dt, lim = zip(*pts, strict=True)
         ax.errorbar(np.array(dt) * 1e4, lim, yerr=SINE_STEP / 8, marker=m, capsize=3, label=f"{f:g} Hz")

@@ -32,11 +32,19 @@ penetration is ``dn = dz cos gamma`` and
     N = (dn / G)^(3/2) + c_n d(dn)/dt     (Hertz, zero when dn <= 0: the wheel has lifted)
 
 The rail spring balances the wheel's outward force on the rail,
-``k_t y_r = N sin gamma - T_y cos gamma``; ``y_r`` is found by two Newton iterations per step
-from the previous value (the Hertz contact is ~30 times stiffer than ``k_t``, so the pair acts as
-the rail-tilting spring in series with a nearly rigid contact once the flange touches: the
-"flange force" of Tokunaga et al. 2021 §2.1). Creep forces in the contact plane follow Kalker's
-linear theory, ``T_x = -f11 xi_x``, ``T_y = -f22 xi_y`` with coefficients scaling as ``N^(2/3)``,
+``k_t y_r = N sin gamma - T_y cos gamma``; ``y_r`` is solved each step to ``RAIL_TOL`` newtons
+by a bracketed Newton iteration started from the extrapolated last values (the Hertz contact is
+~30 times stiffer than ``k_t``, so the pair acts as the rail-tilting spring in series with a
+nearly rigid contact once the flange touches: the "flange force" of Tokunaga et al. 2021 §2.1).
+Where the rigid contact point jumps (two-point contact: for a throat fillet tighter than the
+rail's 13 mm gauge corner the contact leaves the tread at 1.4 deg and lands on the 65 deg flange
+face) the table's ``gamma`` rises within one cell; the equilibrium then sits on that cell with
+``Q ~ k_t (e - e_jump)``, independent of the table step. The Newton derivative therefore carries
+the table slopes (``N d sin(gamma)/de`` is 20-50 ``k_t`` there): a fixed number of plain Newton
+steps diverged at the jump and made the flange force chatter.
+
+Creep forces in the contact plane follow Kalker's linear theory, ``T_x = -f11 xi_x``,
+``T_y = -f22 xi_y`` with coefficients scaling as ``N^(2/3)``,
 saturated at ``mu N`` by the Shen–Hedrick–Elkins curve. Creepages:
 
     xi_x = -(r - r_s)/r0 - y_c psi'/V          (longitudinal; y_c lateral arm of the contact)
@@ -72,6 +80,7 @@ __all__ = [
     "rail_profile",
     "static_contact",
     "wheel_forces",
+    "wheel_forces_guess",
     "wheel_profile",
 ]
 
@@ -79,7 +88,8 @@ TREADS = ("cone", "arc")
 
 # Kernel parameter vector layout (contact_arrays)
 C_G, C_KT, C_MU, C_F11, C_F22, C_NREF23, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0 = range(12)
-N_CPARAMS = 12
+C_INV_G, C_INV_R0, C_INV_NREF23 = range(12, 15)  # reciprocals: no divisions in the kernels
+N_CPARAMS = 15
 
 # Table columns
 T_ZETA, T_SIN, T_COS, T_TAN, T_R, T_XI = range(6)
@@ -379,54 +389,133 @@ def contact_lookup(tab, e0, inv_de, e):
     )
 
 
+# Rail-equilibrium solve: stop when the force residual is below this [N] (the forces are ~1e4-1e5 N)
+RAIL_TOL = 0.5
+RAIL_MAXIT = 16
+
+
 @inline_kernel
 def _wheel_eval(cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot, y, y_old,
                 inv_dt, inv_v):
     """Contact state at rail deflection ``y``; see :func:`wheel_forces` for the symbols.
 
     Returns ``(h, dh, L, Z, Tx, N, r, xi, dz)`` with ``h`` the rail-equilibrium residual
-    ``k_t y - (N sin gamma - T_y cos gamma)`` [N] and ``dh`` its derivative in ``y`` [N/m]
-    (creep saturation taken by its secant).
+    ``k_t y - (N sin gamma - T_y cos gamma)`` [N] and ``dh`` its derivative in ``y`` [N/m]. The
+    derivative includes the slope of the table in the current cell (``d sin gamma / d e``): where
+    the contact point jumps (two-point contact, e.g. tread -> flange face) the interpolated
+    ``gamma`` rises over one table cell, ``N d(sin gamma)/de`` is then ~20-50 times ``k_t``, and
+    a Newton step without it overshoots by that factor. Creep saturation enters by its tangent.
     """
-    G = cp[C_G]
     kt = cp[C_KT]
-    zeta, sg, cg, tg, r, xi = contact_lookup(tab, e0, inv_de, e_w - y)
+    inv_g = cp[C_INV_G]
+    # table lookup (inlined: the cell differences give the slopes)
+    n = tab.shape[0]
+    u = (e_w - y - e0) * inv_de
+    if u <= 0.0:
+        i = 0
+        f = 0.0
+        flat = True
+    elif u >= n - 1:
+        i = n - 2
+        f = 1.0
+        flat = True
+    else:
+        i = int(u)
+        f = u - i
+        flat = False
+    g = 1.0 - f
+    dzeta = tab[i + 1, T_ZETA] - tab[i, T_ZETA]
+    dsg = tab[i + 1, T_SIN] - tab[i, T_SIN]
+    dcg = tab[i + 1, T_COS] - tab[i, T_COS]
+    zeta = tab[i, T_ZETA] + f * dzeta
+    sg = tab[i, T_SIN] + f * dsg
+    cg = tab[i, T_COS] + f * dcg
+    if flat:  # end rows are held: no slope
+        dzeta = dsg = dcg = 0.0
+    tg = g * tab[i, T_TAN] + f * tab[i + 1, T_TAN]
+    r = g * tab[i, T_R] + f * tab[i + 1, T_R]
+    xi = g * tab[i, T_XI] + f * tab[i + 1, T_XI]
     dz = cp[C_DZ0] + zeta - cp[C_Z0] - z_l
     dn = dz * cg
     if dn <= 0.0:
         return kt * y, kt, 0.0, 0.0, 0.0, 0.0, r, xi, dz
-    x = dn / G
-    fel = x * math.sqrt(x)
+    x = dn * inv_g
+    sx = math.sqrt(x)
+    fel = x * sx
     ydot = (y - y_old) * inv_dt
     fn = fel + cp[C_CN] * (tg * (edot_w - ydot) - zdot_l) * cg
     if fn <= 0.0:
         return kt * y, kt, 0.0, 0.0, 0.0, 0.0, r, xi, dz
-    dfn = 1.5 * fel / dn + cp[C_CN] * inv_dt
     # Kalker coefficients scale with the contact area, ~N^(2/3) ~ dn
-    scale = x / cp[C_NREF23]
+    scale = x * cp[C_INV_NREF23]
     yc = s * (cp[C_B0] + xi)
-    xix = -(r - cp[C_RS]) / cp[C_R0] - yc * psidot * inv_v
+    xix = -(r - cp[C_RS]) * cp[C_INV_R0] - yc * psidot * inv_v
     xiy = ((v_eta0 - ydot) * cg + zdot_l * sg) * inv_v
     c22 = cp[C_F22] * scale
     fx = -cp[C_F11] * scale * xix
     fy = -c22 * xiy
-    tlin = math.sqrt(fx * fx + fy * fy)
     mun = cp[C_MU] * fn
     k = 1.0
-    if tlin > 0.0:
+    kd = 1.0  # d(saturated T_y)/d(linear T_y), for the Newton derivative
+    dsat = 1.0
+    t2 = fx * fx + fy * fy
+    if t2 > 0.0:
+        tlin = math.sqrt(t2)
         eps = tlin / mun
-        if eps < 3.0:
-            tsat = mun * (eps - eps * eps / 3.0 + eps * eps * eps / 27.0)
+        if eps < 3.0:  # T = mu N (eps - eps^2/3 + eps^3/27), so T / T_lin = k:
+            k = 1.0 - eps * (1.0 / 3.0) + eps * eps * (1.0 / 27.0)
+            dsat = 1.0 - eps * (2.0 / 3.0) + eps * eps * (1.0 / 9.0)
         else:
-            tsat = mun
-        k = tsat / tlin
+            k = mun / tlin
+            dsat = 0.0
+        kd = k + fy * fy / t2 * (dsat - k)
         fx *= k
         fy *= k
     lat = -fn * sg + fy * cg
     vert = fn * cg + fy * sg
     h = kt * y + lat
-    dh = kt + dfn * sg * sg + k * c22 * cg * cg * cg * inv_v * inv_dt
+    # dh/dy = kt + d(N sin gamma)/d e_c - d(T_y cos gamma)/d e_c + (rail-velocity terms)/dt,
+    # e_c = e_w - y; the creep force follows the contact size (f22 ~ dn) and, saturated, mu N
+    dfel = 1.5 * sx * inv_g  # d fel / d dn
+    dn_de = (dzeta * cg + dz * dcg) * inv_de
+    dpush = dfel * dn_de * sg + fn * dsg * inv_de
+    dfy = fy * dn_de * (dsat / (k * dn) + (1.0 - dsat / k) * dfel / fn)
+    dh = (kt + dpush - dfy * cg - fy * dcg * inv_de
+          + (cp[C_CN] * tg * cg * sg + kd * c22 * cg * cg * cg * inv_v) * inv_dt)
+    if dh < 0.1 * kt:  # falling sin(gamma) (flange tip) can make h non-monotone: keep steps finite
+        dh = 0.1 * kt
     return h, dh, lat, vert, fx, fn, r, xi, dz
+
+
+@inline_kernel
+def wheel_forces_guess(cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot, y_old,
+                       y_guess, inv_dt, inv_v):
+    """:func:`wheel_forces` with the rail iteration started from ``y_guess`` [m].
+
+    The time loop passes the linear extrapolation ``2 y_n - y_(n-1)`` of the rail deflection: on
+    the tread it usually meets :data:`RAIL_TOL` at once (one evaluation instead of two). The
+    result does not depend on the guess beyond the tolerance.
+    """
+    y = y_guess
+    y_ev = y_guess
+    lo = -math.inf
+    hi = math.inf
+    lat = vert = fx = fn = r = xi = dz = 0.0
+    for _ in range(RAIL_MAXIT):
+        y_ev = y
+        h, dh, lat, vert, fx, fn, r, xi, dz = _wheel_eval(
+            cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot, y, y_old,
+            inv_dt, inv_v)
+        if abs(h) <= RAIL_TOL:
+            break
+        if h > 0.0:
+            hi = y
+        else:
+            lo = y
+        y = y - h / dh
+        if not (lo < y < hi):
+            y = 0.5 * (lo + hi)  # a bracket exists and the Newton step left it
+    return lat, vert, fx, fn, y_ev, r, xi, dz
 
 
 @inline_kernel
@@ -440,9 +529,12 @@ def wheel_forces(cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psido
     ``zdot_l`` [m/s]; ``v_eta0`` outward sliding velocity against the undeformed rail, yaw term
     ``-V psi`` included [m/s]; ``psidot`` wheelset yaw rate [rad/s]; ``y_old`` rail deflection
     at the last step [m]; ``inv_dt`` [1/s]; ``inv_v`` 1/V [s/m]. The rail deflection ``y``
-    solves ``k_t y = N sin gamma - T_y cos gamma`` (two Newton iterations from ``y_old``; the
-    rail's velocity ``(y - y_old)/dt`` enters the creepage and the contact damping, so the
-    friction acts on the true wheel-rail sliding and the coupling stays implicit).
+    solves ``k_t y = N sin gamma - T_y cos gamma`` to :data:`RAIL_TOL` newtons by a safeguarded
+    Newton iteration from ``y_old`` (the residual is increasing in ``y``; steps that leave the
+    bracket of the root become bisections, so the solve also converges where the contact point
+    jumps and ``gamma`` rises steeply over one table cell). The rail's velocity
+    ``(y - y_old)/dt`` enters the creepage and the contact damping, so the friction acts on the
+    true wheel-rail sliding and the coupling stays implicit.
 
     Returns
     -------
@@ -451,16 +543,8 @@ def wheel_forces(cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psido
         wheel, normal force [N], rail deflection [m], rolling radius [m], contact point on the
         wheel [m], vertical overlap [m] (< 0: lifted).
     """
-    y = y_old
-    for _ in range(2):
-        h, dh, lat, vert, fx, fn, r, xi, dz = _wheel_eval(
-            cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot, y, y_old,
-            inv_dt, inv_v)
-        y -= h / dh
-    h, dh, lat, vert, fx, fn, r, xi, dz = _wheel_eval(
-        cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot, y, y_old,
-        inv_dt, inv_v)
-    return lat, vert, fx, fn, y, r, xi, dz
+    return wheel_forces_guess(cp, tab, e0, inv_de, s, e_w, z_l, edot_w, zdot_l, v_eta0, psidot,
+                              y_old, y_old, inv_dt, inv_v)
 
 
 @kernel
@@ -528,4 +612,7 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
     cp[C_DZ0] = dz0
     cp[C_Z0] = zeta0
     cp[C_B0] = p.contact_half_distance
+    cp[C_INV_G] = 1.0 / p.hertz_g
+    cp[C_INV_R0] = 1.0 / p.wheel_radius
+    cp[C_INV_NREF23] = 1.0 / cp[C_NREF23]
     return cp

@@ -34,7 +34,7 @@ from models.contact import (
     contact_lookup,
     contact_table,
     static_contact,
-    wheel_forces,
+    wheel_forces_guess,
 )
 from models.structure import S_A, S_U, S_V, StructureParams, structure_arrays, structure_state, structure_step
 from models.track import lookup as _lookup
@@ -43,7 +43,7 @@ from models.vehicle import N_DOF, VehicleParams, vehicle_model
 
 __all__ = ["DERAIL_LIMIT", "DT_DEFAULT", "Result", "simulate", "warmup"]
 
-DT_DEFAULT = 2.5e-4  # target integrator step [s] (convergence: docs/vehicle-model.md)
+DT_DEFAULT = 5e-4  # target integrator step [s] (convergence: docs/vehicle-model.md, §4 of validation)
 DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [m]
 _BLOWUP = 10.0  # |DOF| beyond which a run is declared unstable [m or rad]
 
@@ -93,8 +93,11 @@ class Result:
 @kernel
 def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
             stop_par, xws, wsload, cp, tab, te0, tinv_de, speed, inv_v, inv_dt, r0,
-            trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, xi_w, w_out, acc, qv):
+            trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, y_rp, xi_w, w_out, acc, qv):
     """Accelerations ``acc`` of all DOFs; returns the lateral force of the car on the track [N].
+
+    ``y_rd`` rail deflections of the 8 wheels (updated), ``y_rp`` those of the step before
+    (updated; their extrapolation starts the rail iteration).
 
     ``w_out[w, :]`` receives per wheel: u (wheelset lateral relative displacement) [m], lift
     [m], Q (outward force on the rail) [N], P (vertical force) [N].
@@ -152,9 +155,11 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
             e_w = sgn * (u + r0 * phi)
             ed_w = sgn * (udot + r0 * phid)
             v_eta = sgn * (v[b] + r0 * phid - v_top - speed * psi)
-            lat, vert, fx, fn, yr, r, xi, dz = wheel_forces(
+            y_old = y_rd[w]
+            lat, vert, fx, fn, yr, r, xi, dz = wheel_forces_guess(
                 cp, tab, te0, tinv_de, sgn, e_w, z_l, ed_w, zd_l, v_eta, psid,
-                y_rd[w], inv_dt, inv_v)
+                y_old, 2.0 * y_old - y_rp[w], inv_dt, inv_v)
+            y_rp[w] = y_old
             y_rd[w] = yr
             xi_w[w] = xi
             fy = sgn * lat
@@ -196,6 +201,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     vh = np.zeros(n)
     qv = np.zeros(2 * n)
     w_out = np.zeros((8, 4))
+    y_rp = y_rd.copy()
     n_in = ag.shape[0]
     inv_v = 1.0 / max(speed, 1.0)
     inv_dt = 1.0 / dt
@@ -209,7 +215,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     status = 0
     f_ext = _forces(q, v, 0.0, ag[0], ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
                     stop_par, xws, wsload, cp, tab, te0, tinv_de, speed, inv_v, inv_dt, r0,
-                    trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, xi_w, w_out, a, qv)
+                    trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, y_rp, xi_w, w_out, a, qv)
     s_hist[0, 0] = ss[S_U]
     s_hist[0, 1] = ss[S_V]
     s_hist[0, 2] = ss[S_A]
@@ -235,7 +241,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
             f_ext = _forces(q, v, t, ag_now, ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val,
                             stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0, tinv_de,
                             speed, inv_v, inv_dt, r0, trk_x0, trk_dx, trk_y, trk_s, has_track,
-                            y_rd, xi_w, w_out, a, qv)
+                            y_rd, y_rp, xi_w, w_out, a, qv)
             for m in range(n):
                 v[m] = vh[m] + 0.5 * dt * a[m]
             n_steps += 1

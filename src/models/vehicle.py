@@ -70,7 +70,10 @@ _DESIGN = "DESIGN §8 public range (typical EMU/Shinkansen data)"
 
 @dataclass(frozen=True)
 class VehicleParams(Validated):
-    """One car: masses, inertias, geometry and suspension (per element unless stated)."""
+    """One car: masses, inertias, geometry and suspension (per element unless stated).
+
+    The defaults are vehicle A as calibrated (``conf/vehicle/A.yaml``; a test keeps them equal).
+    """
 
     _prefix = "vehicle."
 
@@ -97,7 +100,7 @@ class VehicleParams(Validated):
                                           source="Tokunaga et al. 2021 §2.3 (15 m)")
     axle_half_distance: float = quantity(1.25, "m", 0.5, 2.0, doc="half axle distance",
                                          source="Tokunaga et al. 2021 §2.3 (2.5 m)")
-    body_cg_height: float = quantity(1.65, "m", 0.8, 2.5, doc="body CG above rail top",
+    body_cg_height: float = quantity(1.7, "m", 0.8, 2.5, doc="body CG above rail top",
                                      source="DESIGN §7 (1.5-1.7 m)")
     bogie_cg_height: float = quantity(0.65, "m", 0.3, 1.2, doc="bogie frame CG above rail",
                                       source="assumed")
@@ -148,9 +151,11 @@ class VehicleParams(Validated):
                                   source="assumed")
     # stoppers (bilinear)
     sec_lat_gap: float = quantity(0.03, "m", 0.0, 0.2, doc="secondary lateral stopper gap",
-                                  source="assumed 20-40 mm; calibration candidate, not calibrated")
-    sec_lat_k: float = quantity(2.0e6, "N/m", 0.0, 1e9, doc="secondary lateral stopper stiffness",
-                                source="assumed 1-10 MN/m; calibration candidate")
+                                  source="calibrated (was 0.03, kept): scanned 25-35 mm, "
+                                         "docs/validation-vehicle.md")
+    sec_lat_k: float = quantity(3.5e6, "N/m", 0.0, 1e9, doc="secondary lateral stopper stiffness",
+                                source="calibrated (was 2e+06) on vehicle A, "
+                                       "docs/validation-vehicle.md")
     prim_lat_gap: float = quantity(0.005, "m", 0.0, 0.1, doc="primary lateral stopper gap",
                                    source="assumed")
     prim_lat_k: float = quantity(10e6, "N/m", 0.0, 1e9, doc="primary lateral stopper stiffness",

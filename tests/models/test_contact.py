@@ -8,11 +8,14 @@ import numpy as np
 import pytest
 
 from models.contact import (
+    RAIL_TOL,
     WheelRailParams,
     contact_arrays,
     contact_table,
+    rail_profile,
     static_contact,
     wheel_forces,
+    wheel_profile,
 )
 from models.params import ParameterError
 
@@ -151,6 +154,136 @@ def test_klingel_wavelength_of_a_free_wheelset():
     expected = 2.0 * math.pi * math.sqrt(rs * b / P.conicity)
     assert up.size >= 3
     assert wavelength == pytest.approx(expected, rel=0.05)
+
+
+def _brute_force(p: WheelRailParams, e_vals: np.ndarray, d_eta: float = 2e-6) -> dict:
+    """Independent contact search: for each offset e, minimise the vertical gap between the
+    sampled wheel (evaluated directly at eta - e, no interpolation) and the rail on a 2 um grid.
+    """
+    eta = np.arange(-p.rail_half_width, p.rail_half_width + 0.5 * d_eta, d_eta)
+    zr = rail_profile(p, eta)
+    h = 1e-6
+    out = {k: [] for k in ("gap", "xi", "gamma", "r", "rail_gamma", "second")}
+    for e in np.concatenate([[0.0], e_vals]):
+        gap = wheel_profile(p, eta - e) - zr
+        j = int(np.argmin(gap))
+        xi = eta[j] - e
+        sw = float(wheel_profile(p, xi + h) - wheel_profile(p, xi - h)) / (2 * h)
+        inside = abs(eta[j]) < p.rail_half_width - 2 * h
+        sr = float(rail_profile(p, eta[j] + h) - rail_profile(p, eta[j] - h)) / (2 * h)
+        # best gap among rail points more than 3 mm away: a near-tie means two-point contact
+        far = np.abs(eta - eta[j]) > 3e-3
+        out["gap"].append(gap[j])
+        out["xi"].append(xi)
+        out["gamma"].append(math.atan(sw))
+        out["r"].append(p.wheel_radius - float(wheel_profile(p, xi)))
+        out["rail_gamma"].append(math.atan(sr) if inside else math.nan)
+        out["second"].append(gap[far].min() - gap[j])
+    res = {k: np.array(v[1:]) for k, v in out.items()}
+    res["zeta"] = -(res["gap"] - out["gap"][0])
+    return res
+
+
+@pytest.mark.parametrize("root", [0.015, 0.010])
+def test_table_matches_a_brute_force_contact_search(root):
+    """Table rows against an independent search (contact point, rise, angle, radius, tangency)."""
+    p = WheelRailParams(flange_root_radius=root)
+    tab = contact_table(p)
+    idx = np.arange(int(round((-0.055 - tab.e0) / tab.de)), int(round((0.060 - tab.e0) / tab.de)), 5)
+    e = tab.e[idx]
+    bf = _brute_force(p, e)
+    zeta, gam, r, xi = (tab.column(c)[idx] for c in ("zeta", "gamma", "r", "xi"))
+    assert np.max(np.abs(zeta - bf["zeta"])) < 2e-6  # the rise is a minimum: always continuous
+    # contact point, angle and radius wherever the minimum is unique (no two-point tie)
+    single = bf["second"] > 5e-6
+    assert single.mean() > 0.9
+    assert np.max(np.abs(xi - bf["xi"])[single]) < 0.1e-3
+    assert np.max(np.abs(gam - bf["gamma"])[single]) < math.radians(0.2)
+    assert np.max(np.abs(r - bf["r"])[single]) < 20e-6
+    # rigid contact is tangent: wheel slope = rail slope at the contact point
+    tang = single & np.isfinite(bf["rail_gamma"])
+    assert np.max(np.abs(bf["gamma"] - bf["rail_gamma"])[tang]) < math.radians(0.1)
+
+
+def test_rise_is_continuous_and_gamma_follows_the_contact_point():
+    """zeta never jumps (|d zeta| <= tan(gamma_max) de); gamma only jumps at two-point contact."""
+    for root in (0.010, 0.015, 0.020):
+        tab = contact_table(WheelRailParams(flange_root_radius=root))
+        k = (tab.e > -0.05) & (tab.e < 0.055)
+        dzeta = np.diff(tab.column("zeta")[k])
+        assert np.max(np.abs(dzeta)) <= math.tan(P.flange_angle) * tab.de * 1.01
+        # where the contact point slides continuously along the wheel, gamma turns by at most
+        # the wheel curvature (tightest radius: fillet or flange tip) times the arc length
+        xi = tab.column("xi")[k]
+        gam = tab.column("gamma")[k]
+        dxi = np.abs(np.diff(xi))
+        ds = dxi / np.cos(np.maximum(np.abs(gam[1:]), np.abs(gam[:-1])))
+        smooth = dxi < 1e-3
+        kappa = 1.0 / min(root, P.flange_tip_radius)
+        assert np.all(np.abs(np.diff(gam))[smooth] <= 1.05 * kappa * ds[smooth] + 1e-4)
+
+
+def test_flange_root_radius_only_changes_the_throat():
+    """Tread and flange-face rows do not depend on the fillet; the flange onset moves a little.
+
+    The fillet (R) meets the rail's 13 mm gauge corner: for R <= 13 mm the throat cannot conform
+    and the contact jumps straight from the tread (1.4 deg) onto the 65 deg face (two-point
+    contact); for R > 13 mm part of the throat conforms. Either way only 5.5 mm < e < 7 mm
+    (R = 10-15 mm) changes.
+    """
+    ref = contact_table(WheelRailParams(flange_root_radius=0.015))
+    onset = []
+    for root in (0.010, 0.012, 0.015, 0.020):
+        tab = contact_table(WheelRailParams(flange_root_radius=root))
+        out = (tab.e < 0.003) | (tab.e > 0.0085)
+        assert np.allclose(tab.data[out], ref.data[out], atol=1e-9, rtol=0.0)
+        onset.append(tab.e[np.argmax(tab.column("gamma") > math.radians(30.0))])
+    assert np.all(np.diff(onset) <= 0.0)  # a larger fillet touches the gauge corner earlier
+    assert onset[0] - onset[2] < 0.5e-3  # 10 vs 15 mm: onset within 0.5 mm
+
+
+def _push_into_flange(p: WheelRailParams, v: float = 0.05, dt: float = 2.5e-4):
+    """Loaded wheel (900 kg, free vertically) pushed outward at ``v`` from e = 4 to 10 mm."""
+    tab = contact_table(p)
+    y0, dz0, zeta0, rs = static_contact(p, LOAD)
+    cp = contact_arrays(p, dz0, zeta0, y0, rs)
+    e = 0.004
+    z = float(np.interp(e - y0, tab.e, tab.column("zeta"))) - zeta0
+    y, vz, a = y0, 0.0, 0.0
+    rows = []
+    while e < 0.010:
+        e += v * dt
+        vh = vz + 0.5 * dt * a
+        z += dt * vh
+        vp = vh + 0.5 * dt * a
+        lat, vert, fx, fn, y, r, xi, dz = wheel_forces(cp, tab.data, tab.e0, 1.0 / tab.de, 1.0, e,
+                                                       z, v, vp, v, 0.0, y, 1.0 / dt, 1.0 / 70.0)
+        a = (vert - LOAD - 3000.0 * vp) / 900.0
+        vz = vh + 0.5 * dt * a
+        rows.append((e, y, lat, p.rail_tilt_stiffness * y + lat))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("root", [0.010, 0.015])
+def test_rail_equilibrium_converges_across_the_contact_jump(root):
+    """At the tread -> flange jump gamma rises over one table cell; the rail solve must converge
+    there (before the fix its two plain Newton steps left 20-90 kN residuals and a chattering
+    flange force, which halved every sine limit for a 10 mm fillet)."""
+    rows = _push_into_flange(WheelRailParams(flange_root_radius=root))
+    e, y, lat, res = rows.T
+    assert np.max(np.abs(res)) <= RAIL_TOL * 1.0001
+    # the flange force grows smoothly: rail spring in series with a nearly rigid flange
+    q = -lat
+    assert np.max(np.abs(np.diff(q))) < 2.0e3
+    on = e > 0.0075
+    slope = np.polyfit(e[on], q[on], 1)[0]
+    assert 0.6 * P.rail_tilt_stiffness < slope < 1.1 * P.rail_tilt_stiffness
+
+
+def test_flange_force_hardly_depends_on_the_fillet_radius():
+    q10 = -_push_into_flange(WheelRailParams(flange_root_radius=0.010))[:, 2]
+    q15 = -_push_into_flange(WheelRailParams(flange_root_radius=0.015))[:, 2]
+    assert abs(q10[-1] - q15[-1]) < 0.1 * q15[-1]
 
 
 def test_bad_parameters_fail_with_one_line():

@@ -53,7 +53,7 @@ def test_calibrated_values_are_in_the_configs(vehicle_a):
     [
         (0.5, 1.6, 3.1),  # limit 2.375 m/s^2 (Eq. (2): 3.56)
         (1.0, 2.8, 5.2),  # limit 4.0 (Eq. (2): 5.23)
-        (2.0, 6.0, 12.0),  # limit 9.375 (Eq. (2): 6.90); near-limit outcomes are sensitive
+        (2.0, 7.0, 12.0),  # limit 10.125 (Eq. (2): 6.90)
     ],
 )
 def test_sine_limit_of_vehicle_a_on_a_stiff_structure(vehicle_a, freq, safe, derails):
@@ -68,8 +68,8 @@ def test_sine_limit_of_vehicle_a_on_a_stiff_structure(vehicle_a, freq, safe, der
 @pytest.mark.parametrize(
     "speed_kmh, safe, derails",
     [
-        (260.0, (10.0, 14.0, 18.0), (20.0, 24.0)),  # theta_lim 19.25 mrad; 4700/V = 18.1
-        (360.0, (8.0, 10.0), (16.0, 18.0)),  # theta_lim 15.25 mrad; 4700/V = 13.1
+        (260.0, (10.0, 14.0, 18.0), (24.0, 28.0)),  # theta_lim 23.75 mrad; 4700/V = 18.1
+        (360.0, (8.0, 10.0, 14.0), (18.0, 20.0)),  # theta_lim 16.25 mrad; 4700/V = 13.1
     ],
 )
 def test_kink_limit_of_vehicle_a_near_4700_over_v(vehicle_a, speed_kmh, safe, derails):
@@ -78,3 +78,14 @@ def test_kink_limit_of_vehicle_a_near_4700_over_v(vehicle_a, speed_kmh, safe, de
         assert not _kink(veh, wr, th, speed_kmh).derailed, th
     for th in derails:
         assert _kink(veh, wr, th, speed_kmh).derailed, th
+
+
+def test_sine_limit_does_not_hinge_on_the_flange_root_radius(vehicle_a):
+    """A 10 mm throat fillet (vs 15 mm) used to halve every limit (1 Hz: 4.0 -> 1.9 m/s^2): the
+    rail solve diverged at the tread -> flange contact jump. Now the 1 Hz lock holds for both."""
+    import dataclasses
+
+    veh, wr = vehicle_a
+    wr10 = dataclasses.replace(wr, flange_root_radius=0.010)
+    assert not _sine(veh, wr10, 1.0, 2.8).derailed
+    assert _sine(veh, wr10, 1.0, 5.2).derailed

@@ -120,3 +120,12 @@ def test_cg_rule_is_one_line():
         VehicleParams(bogie_cg_height=2.0)
     with pytest.raises(ParameterError, match=r"vehicle\.body_mass=-1"):
         VehicleParams(body_mass=-1.0)
+
+
+def test_defaults_are_the_calibrated_vehicle_a():
+    """``VehicleParams()`` is the configured vehicle A, and the default contact the configured one."""
+    from sweep.config import compose
+
+    c = compose(["vehicle=A"])
+    assert VehicleParams() == c.vehicle
+    assert WheelRailParams() == c.contact
