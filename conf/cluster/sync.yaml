@@ -1,0 +1,3 @@
+# In-process loop: no workers, no pickling. For debugging (breakpoints, full tracebacks).
+kind: sync
+retries: 0
