@@ -80,6 +80,14 @@ def main(argv: list[str] | None = None) -> int:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         print(f"railsweep {args.command}: error: {msg}", file=sys.stderr)
         return 2
+    except RuntimeError as exc:
+        from sweep.backends import BackendError
+
+        if args.traceback or not isinstance(exc, BackendError):
+            raise
+        print(f"railsweep {args.command}: error: {exc}", file=sys.stderr)
+        print("finished cases are kept; rerun the same command to finish the rest", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"railsweep {args.command}: interrupted", file=sys.stderr)
         return 130

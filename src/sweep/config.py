@@ -93,16 +93,8 @@ def _load(path: str):
 
 @functools.cache
 def schemas() -> dict[str, type]:
-    """Schema class per available config group (groups whose module is not built are left out)."""
-    out = {}
-    for group, (path, _) in GROUPS.items():
-        module = path.split(":")[0]
-        try:
-            out[group] = _load(path)
-        except ModuleNotFoundError as exc:
-            if exc.name != module:
-                raise
-    return out
+    """Schema class per config group."""
+    return {group: _load(path) for group, (path, _) in GROUPS.items()}
 
 
 @functools.cache
@@ -265,11 +257,10 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
     overrides = list(overrides)
     _check_overrides(overrides)
     ConfigStore.instance().store(name="railsweep_schema", node=root_schema())
-    missing = [f"~{g}" for g in GROUPS if g not in schemas()]
     GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(conf_dir()), version_base=None):
-            cfg = hydra_compose(config_name, overrides=missing + overrides, return_hydra_config=False)
+            cfg = hydra_compose(config_name, overrides=overrides, return_hydra_config=False)
             choices = _choices(overrides)
     except (HydraException, OmegaConfBaseException) as exc:
         raise ConfigError(_one_line(exc, overrides)) from None
@@ -287,7 +278,7 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
 
 
 def _choices(overrides: list[str]) -> dict[str, str]:
-    out = {g: default for g, (_, default) in GROUPS.items() if g in schemas()}
+    out = {g: default for g, (_, default) in GROUPS.items()}
     for ov in overrides:
         key, _, value = ov.partition("=")
         if key in out:
@@ -316,11 +307,6 @@ def _one_line(exc: Exception, overrides: list[str]) -> str:
 
 def describe_errors() -> tuple[type, ...]:
     """Exception types that mean bad input (exit code 2, one line, no traceback)."""
-    errors: list[type] = [ConfigError, ParameterError, FileNotFoundError]
-    try:
-        from models.records import RecordError
+    from models.records import RecordError
 
-        errors.append(RecordError)
-    except ModuleNotFoundError:
-        pass
-    return tuple(errors)
+    return (ConfigError, ParameterError, RecordError, FileNotFoundError)

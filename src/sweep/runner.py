@@ -153,9 +153,6 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
     if payloads:
         model_path = contexts[owners[0]].model
         with open_backend(cfg.cluster) as backend:
-            link = getattr(backend, "dashboard_link", None)
-            if link:
-                print(f"  dashboard: {link}", file=sys.stderr)
             if hasattr(backend, "warmup"):
                 backend.warmup(_Warmup(model_path))
             bar = tqdm(total=todo, unit="case", disable=quiet, file=sys.stderr, smoothing=0.1,
@@ -178,6 +175,7 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
             bar.close()
     wall = time.perf_counter() - t_start
     for name, store in stores.items():
+        store.consolidate()
         c = store.counts()
         print(f"  {name:<13} ok={c['ok']:,} unstable={c['unstable']:,} failed={c['failed']:,} "
               f"skipped={c['skipped']:,} missing={c['missing']:,}  -> {store.path}",

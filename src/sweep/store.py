@@ -1,6 +1,7 @@
 """One Zarr v3 result store per study and run: template, whole-chunk writes, resume, provenance.
 
-Layout of ``<out>/<study>.zarr`` (``consolidated=False``)::
+Layout of ``<out>/<study>.zarr`` (written with ``consolidated=False``; consolidated metadata is
+added at the end of each run for readers)::
 
     dims      vibration (vehicle, khy, feq, wave, step) · differential (vehicle, speed, shape,
               angle) · coupled (speed, shape, angle, frequency, phase, step)
@@ -26,10 +27,8 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
-import importlib.metadata
 import json
 import shutil
-import subprocess
 import warnings
 from pathlib import Path
 from typing import Any
@@ -39,6 +38,7 @@ import numpy as np
 from sweep.case import FLOAT_VARS, MISSING, STATUS_NAMES, BatchResult
 from sweep.config import ConfigError, RailsweepConfig
 from sweep.grid import StudyPlan
+from sweep.provenance import code_version, package_versions
 
 # name -> (units, long_name)
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -62,8 +62,6 @@ LINE_VARIABLES: dict[str, tuple[str, str]] = {
     "monotone": ("1", "the evaluated cases of the line are consistent with a monotone limit"),
 }
 HASH_EXCLUDE: tuple[str, ...] = ("cluster", "out", "overwrite", "study", "preset")
-PACKAGES: tuple[str, ...] = ("railsweep", "numpy", "numba", "scipy", "xarray", "zarr", "dask",
-                             "distributed", "hydra-core", "omegaconf")
 
 
 def study_hash(cfg: RailsweepConfig, study: str) -> str:
@@ -82,32 +80,6 @@ def study_hash(cfg: RailsweepConfig, study: str) -> str:
     base = cfg.hash_without(*HASH_EXCLUDE)
     text = base + "\n" + yaml.safe_dump(grid, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def code_version() -> str:
-    """``git describe --always --dirty`` of the source tree, or the package version."""
-    from sweep import __version__
-
-    root = Path(__file__).resolve().parents[2]
-    try:
-        out = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty", "--tags"],
-                             capture_output=True, text=True, timeout=10)
-        if out.returncode == 0 and out.stdout.strip():
-            return f"{__version__}+git.{out.stdout.strip()}"
-    except (OSError, subprocess.SubprocessError):
-        pass
-    return __version__
-
-
-def package_versions() -> dict[str, str]:
-    """Installed versions of the packages that shape the results."""
-    out = {}
-    for p in PACKAGES:
-        try:
-            out[p] = importlib.metadata.version(p)
-        except importlib.metadata.PackageNotFoundError:
-            out[p] = "not installed"
-    return out
 
 
 def reasons_path(path: str | Path) -> Path:
@@ -247,6 +219,19 @@ class StudyStore:
             warnings.simplefilter("ignore")
             xr.Dataset({"status": (plan.dims, r.status)}).to_zarr(
                 self.path, region=region, consolidated=False, zarr_format=3)
+
+    def consolidate(self) -> None:
+        """Write consolidated metadata so a plain ``xr.open_zarr(path)`` opens quietly and fast.
+
+        The driver itself always reads and writes with ``consolidated=False``, so stale
+        consolidated metadata can never hide a written chunk; it only carries the (fixed) array
+        metadata and attrs.
+        """
+        import zarr
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "consolidated metadata is not part of the v3 spec"
+            zarr.consolidate_metadata(str(self.path))
 
     def counts(self) -> dict[str, int]:
         """Number of cells per status name."""
