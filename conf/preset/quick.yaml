@@ -1,7 +1,7 @@
 # @package _global_
 # Laptop preset: reduced Table 1 grids, 5,238 cases. `railsweep run` (search=grid, LocalCluster)
-# takes about 4 min on 2 cores with the per-case costs measured here (vibration ~0.15 s,
-# differential ~0.03 s, coupled ~0.07 s per case); search=adaptive about 4x fewer cases.
+# took 77 s on 2 cores (mean 0.037 / 0.021 / 0.024 s per vibration / differential / coupled
+# case); search=adaptive runs 1,374 cases (3.8x fewer) and finds the same limits.
 # Applied after `study`: only the axes listed here change; the rest stay at Table 1.
 preset:
   name: quick

@@ -67,9 +67,10 @@ DEFAULT_SHAPES: list[str] = [
 
 # Measured cost of one case on this 2-core machine [s of CPU per simulated second], used for
 # batch sizing and the core-hour estimate of `railsweep plan` (update with `plan --measure`).
-# Measured on the quick preset with 2 LocalCluster workers (0.18 / 0.09 / 0.09 s per case).
-COST_PER_SIM_SECOND: dict[str, float] = {"vibration": 0.009, "differential": 0.0106,
-                                         "coupled": 0.0043}
+# Measured on the quick preset (grid search, 2 LocalCluster workers, model at dt = 5e-4 s):
+# mean 0.037 / 0.021 / 0.024 s per case (runs that derail stop the vehicle early).
+COST_PER_SIM_SECOND: dict[str, float] = {"vibration": 0.0019, "differential": 0.0026,
+                                         "coupled": 0.0012}
 BATCH_TARGET_S = 20.0  # aim for batches of ~5-60 s of work
 
 

@@ -93,13 +93,7 @@ def walk_line(n: int, evaluate: Callable[[int], bool], search: str = "grid",
         while hi - step >= 0:
             j = hi - step
             if not d(j):
-                lo = j
-                while hi - lo > 1:
-                    mid = (lo + hi) // 2
-                    if d(mid):
-                        hi = mid
-                    else:
-                        lo = mid
+                hi = _bisect(d, j, hi)
                 break
             hi, step = j, step * 2
     else:  # gallop up to a derailing step, then bisect down to the lowest one above a safe one
@@ -113,12 +107,7 @@ def walk_line(n: int, evaluate: Callable[[int], bool], search: str = "grid",
         if hi < 0 and lo < n - 1 and d(n - 1):
             hi = n - 1
         if hi >= 0:
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if d(mid):
-                    hi = mid
-                else:
-                    lo = mid
+            hi = _bisect(d, lo, hi)
     if hi < 0:  # nothing derailed so far: the top m steps must be safe
         for k in range(n - 1, max(n - 1 - m, -1), -1):
             if d(k):
@@ -134,6 +123,17 @@ def walk_line(n: int, evaluate: Callable[[int], bool], search: str = "grid",
             safe_run += 1
         k -= 1
     return limit, _monotone(seen, limit)
+
+
+def _bisect(d, lo: int, hi: int) -> int:
+    """Lowest derailing step in ``(lo, hi]`` given ``d(lo)`` safe and ``d(hi)`` derailing."""
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if d(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def limit_index(ds, dim: str):
