@@ -291,9 +291,14 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
 @inline_kernel
 def _absurd(q, v):
     """True when the state is non-finite or beyond anything a car can do (|DOF| > 10 m or rad,
-    |rate| > 1000, wheelset lateral speed > 50 m/s)."""
+    |rate| > 1000, wheelset lateral speed > 50 m/s).
+
+    Lateral translations are exempt from the 10 m bound: after a single-angle kink the track
+    itself heads off at theta, so a car that follows it travels tens of metres sideways in a long
+    run (their offset from the rail is bounded by the wheel-rail check instead)."""
     for m in range(q.shape[0]):
-        if not (abs(q[m]) < _BLOWUP) or not (abs(v[m]) < 1e3):
+        lateral = m == 0 or m == 5 or m == 10 or (m >= 15 and (m - 15) % 4 == 0)
+        if not (lateral or abs(q[m]) < _BLOWUP) or not (abs(q[m]) < 1e6) or not (abs(v[m]) < 1e3):
             return True
     for b in (15, 19, 23, 27):
         if not (abs(v[b]) < 50.0):
@@ -434,7 +439,7 @@ def simulate(
     status = "ok" if scal[R_STATUS] == 0 else "unstable"
     reason = ""
     if status == "unstable":
-        reason = (f"non-finite or absurd vehicle state (|DOF| > {_BLOWUP:g}, wheelset speed > "
+        reason = (f"non-finite or absurd vehicle state (|non-lateral DOF| > {_BLOWUP:g}, wheelset speed > "
                   f"50 m/s or wheel-rail offset > 1 m) after "
                   f"{int(scal[R_STEP_BAD])} steps at dt={h:.3g} s")
     if has_struct and status == "ok":

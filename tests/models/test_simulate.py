@@ -84,6 +84,17 @@ def test_kink_big_angle_derails_tiny_does_not():
     assert math.isnan(small.psa)  # no structure, no indices
 
 
+def test_long_run_after_a_single_kink_follows_the_track():
+    """After a single kink the track heads off at theta: 25 s at 260 km/h puts it ~30 m sideways.
+
+    A car that follows it must stay 'ok' (this was once mistaken for a numerical blow-up).
+    """
+    track = TrackParams(shape="single", angle_mrad=15.0, boundary_position=30.0)
+    r = simulate(VEH, WR, STIFF, np.zeros(2501), 0.01, V260, track)
+    assert r.status == "ok", r.reason
+    assert not r.derailed and r.duration == pytest.approx(25.0)
+
+
 def test_halving_dt_keeps_the_outcome():
     ag = _sine(1.0, 6.0)
     a = simulate(VEH, WR, STIFF, ag, 0.01, V260)
