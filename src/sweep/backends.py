@@ -37,6 +37,7 @@ After that :class:`BackendError` names the payload index in one line. Every inde
 
 from __future__ import annotations
 
+import abc
 import asyncio
 import collections
 import contextlib
@@ -159,7 +160,7 @@ def _one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {first}" if first else type(exc).__name__
 
 
-class Backend:
+class Backend(abc.ABC):
     """Runs batches of cases on workers; use as a context manager (closes the cluster).
 
     Attributes
@@ -195,6 +196,7 @@ class Backend:
         """Release the workers (idempotent)."""
         self._closed = True
 
+    @abc.abstractmethod
     def warmup(self, func: Callable[[], Any]) -> None:
         """Run ``func()`` once in every worker process before the sweep (e.g. Numba compiles).
 
@@ -203,8 +205,8 @@ class Backend:
         func : callable
             No-argument function; its return value is ignored.
         """
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def map_batches(
         self,
         func: Callable[[Any], Any],
@@ -231,7 +233,6 @@ class Backend:
         BackendError
             One line naming the payload index, once a payload has failed ``retries + 1`` times.
         """
-        raise NotImplementedError
 
     def _fail(self, index: int, total: int, attempts: int, exc: BaseException) -> BackendError:
         return BackendError(
