@@ -93,6 +93,10 @@ class ClusterSpec(Validated):
         ``slurm``/``pbs``: Python executable on the compute nodes (None = this interpreter).
     dashboard : bool
         Start the Dask/Ray dashboard (needs ``bokeh`` for Dask) and print its link.
+    profile : bool
+        ``local``: run Dask's statistical profiler in the workers (the dashboard's Profile page).
+        Off by default: it samples every thread 100 times a second, and on a laptop the workers
+        share the cores with the driver and the scheduler.
     retries : int
         Reruns of a failed payload before the sweep stops [1].
     start_timeout : float
@@ -114,6 +118,7 @@ class ClusterSpec(Validated):
     job_extra_directives: list[str] = field(default_factory=list)
     python: Optional[str] = None  # noqa: UP045
     dashboard: bool = True
+    profile: bool = False
     retries: int = quantity(2, "1", 0, None, doc="reruns of a failed payload")
     start_timeout: float = quantity(300.0, "s", 0.0, None, lo_open=True,
                                     doc="wait for workers to connect")
@@ -684,13 +689,17 @@ def open_backend(spec: ClusterSpec) -> Backend:
     from distributed import Client, LocalCluster
 
     if spec.kind == "local":
+        import dask
+
         n = int(spec.n_workers or default_workers())
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=int(spec.threads_per_worker), processes=True,
-            dashboard_address=":8787" if spec.dashboard else None,
-            # no dashboard: its HTTP server (health checks) still listens; any free port will do
-            scheduler_kwargs=None if spec.dashboard else {"dashboard_address": ":0"},
-        )
+        # the nannies hand this config to every worker process they (re)start
+        with dask.config.set({"distributed.worker.profile.enabled": bool(spec.profile)}):
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=int(spec.threads_per_worker), processes=True,
+                dashboard_address=":8787" if spec.dashboard else None,
+                # no dashboard: its HTTP server (health checks) still listens; any free port does
+                scheduler_kwargs=None if spec.dashboard else {"dashboard_address": ":0"},
+            )
         client = Client(cluster)
         return _announce(DaskBackend(client, cluster, kind="local", retries=spec.retries,
                                      stall_timeout=spec.start_timeout))

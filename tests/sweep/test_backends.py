@@ -132,6 +132,18 @@ def test_map_stops_when_no_workers_are_left():
             assert "\n" not in str(err.value) and "payload(s) unfinished" in str(err.value)
 
 
+def _profiler_enabled() -> bool:
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_local_workers_run_without_the_profiler_unless_asked(local):
+    assert set(local.client.run(_profiler_enabled).values()) == {False}
+    with open_backend(ClusterSpec(kind="local", n_workers=1, dashboard=False, profile=True)) as be:
+        assert set(be.client.run(_profiler_enabled).values()) == {True}
+
+
 def test_in_flight_tasks_are_bounded(local):
     submitted = []
     done = []
@@ -206,13 +218,14 @@ def test_killed_worker_is_resubmitted_then_reported(tmp_path):
                        retries=1)
         assert got == {i: [i] for i in range(4)}
         assert calls(str(once), 2) == 2
+        # With allowed-failures=0 a task merely queued on the dying worker is killed too, so the
+        # always-dying payload goes alone: which bystander fails first would be a race.
         with pytest.raises(BackendError) as err:
-            _collect(be, suicidal, [(i, str(always), 99 if i == 1 else 0) for i in range(3)],
-                     retries=1)
+            _collect(be, suicidal, [(7, str(always), 99)], retries=1)
         msg = str(err.value)
         assert "\n" not in msg
-        assert "payload 1 of 3 failed after 2 attempt(s)" in msg and "KilledWorker" in msg
-        assert calls(str(always), 1) == 2
+        assert "payload 0 of 1 failed after 2 attempt(s)" in msg and "KilledWorker" in msg
+        assert calls(str(always), 7) == 2
 
 
 def test_sigkill_a_ray_worker_mid_sweep(ray_backend):
