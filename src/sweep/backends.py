@@ -653,6 +653,32 @@ def jobqueue_cluster(spec: ClusterSpec) -> Any:
         raise BackendError(f"cluster.kind={spec.kind}: {_one_line(exc)}") from exc
 
 
+def _sbatch_refusal(cluster: Any) -> str | None:
+    """sbatch's own error for this cluster's job script (``sbatch --test-only``), or None.
+
+    Nothing is submitted. A script SLURM would refuse (an unknown partition or account, a
+    walltime over the partition's limit) then fails in a second with SLURM's words, instead of
+    as workers that never connect. None also when sbatch is missing or does not answer.
+    """
+    import subprocess
+    import tempfile
+
+    with tempfile.NamedTemporaryFile("w", suffix=".sh", delete=False) as fh:
+        fh.write(cluster.job_script())
+    try:
+        done = subprocess.run(["sbatch", "--test-only", fh.name], capture_output=True,
+                              text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    finally:
+        os.unlink(fh.name)
+    if done.returncode == 0:
+        return None
+    lines = [ln.strip() for ln in (done.stderr + done.stdout).splitlines() if ln.strip()]
+    errors = [ln for ln in lines if "error" in ln.lower()]
+    return (errors or lines or [f"exit code {done.returncode}"])[-1]
+
+
 def _wait_for_workers(client: Any, n: int, spec: ClusterSpec, hint: str) -> None:
     try:
         client.wait_for_workers(n, timeout=spec.start_timeout)
@@ -721,6 +747,11 @@ def open_backend(spec: ClusterSpec) -> Backend:
                                      stall_timeout=spec.start_timeout))
     # slurm / pbs
     cluster = jobqueue_cluster(spec)
+    refusal = _sbatch_refusal(cluster) if spec.kind == "slurm" else None
+    if refusal:
+        with contextlib.suppress(Exception):
+            cluster.close()
+        raise BackendError(f"cluster.kind=slurm: sbatch refuses the job script: {refusal}")
     jobs = int(spec.n_workers or 1)
     per_job = max(1, int(spec.cores) // int(spec.threads_per_worker))
     try:

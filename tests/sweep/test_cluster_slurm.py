@@ -94,10 +94,23 @@ def test_map_through_slurm_jobs(slurm, tmp_path, monkeypatch):
     assert not set(queue.stdout.split()) & job_ids
 
 
+def test_slurm_refused_job_script_fails_fast_in_slurms_words(slurm, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    spec = ClusterSpec(kind="slurm", n_workers=1, cores=1, memory="1GiB", walltime="00:05:00",
+                       queue="no-such-partition", dashboard=False, start_timeout=60.0)
+    t0 = time.monotonic()
+    with pytest.raises(BackendError, match=r"^cluster.kind=slurm: sbatch refuses") as err:
+        open_backend(spec)
+    print(err.value)
+    assert time.monotonic() - t0 < 30  # not the 60 s start_timeout
+    assert "\n" not in str(err.value) and "partition" in str(err.value).lower()
+
+
 def test_slurm_workers_that_never_start_give_one_line(slurm, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     spec = ClusterSpec(kind="slurm", n_workers=1, cores=1, memory="1GiB", walltime="00:05:00",
-                       queue="no-such-partition", dashboard=False, start_timeout=5.0)
+                       python=str(tmp_path / "no-such-python"), dashboard=False,
+                       start_timeout=5.0)
     with pytest.raises(BackendError, match=r"^cluster.kind=slurm: 0 of 1 worker") as err:
         open_backend(spec)
     print(err.value)
