@@ -64,3 +64,40 @@ def kernel(func):
 def inline_kernel(func):
     """Compile a small helper that kernels call in their inner loop (inlined into the caller's IR)."""
     return _jit(func, inline="always")
+
+
+def compile_target() -> dict[str, str]:
+    """The CPU target Numba compiles this process's kernels for.
+
+    Numba compiles for the host CPU unless ``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES`` say
+    otherwise. Instruction selection and vector width differ between targets, so the round-off
+    of a kernel can differ too, and a chaotic near-limit run can end a step earlier or later on
+    another target. Stores record this per batch (``sweep.store``) next to the models version.
+
+    Returns
+    -------
+    dict
+        ``cpu_name`` (LLVM's name, e.g. ``znver3``, ``skylake-avx512``, ``generic``),
+        ``cpu_features`` (LLVM's ``+feat,-feat`` string), ``numba`` and ``llvm`` versions.
+
+    Examples
+    --------
+    >>> t = compile_target()
+    >>> sorted(t)
+    ['cpu_features', 'cpu_name', 'llvm', 'numba']
+    """
+    import llvmlite.binding as ll
+    from numba.core.codegen import get_host_cpu_features
+
+    name = _numba_config.CPU_NAME or ll.get_host_cpu_name()
+    features = _numba_config.CPU_FEATURES
+    if features is None:
+        features = get_host_cpu_features()
+    return {"cpu_name": str(name), "cpu_features": str(features),
+            "numba": numba.__version__, "llvm": ".".join(map(str, ll.llvm_version_info))}
+
+
+def compile_target_label(target: dict[str, str]) -> str:
+    """One short label of a :func:`compile_target`: ``"znver3 #1a2b3c4d"`` (features hashed)."""
+    h = hashlib.sha256(target.get("cpu_features", "").encode()).hexdigest()[:8]
+    return f"{target.get('cpu_name', '?')} #{h}"

@@ -142,6 +142,8 @@ class BatchResult:
         Worker host and pid.
     model_version : str
         The worker's models source hash (``models._jit.SOURCE_HASH``): the code that ran it.
+    compile_target : str
+        The worker's Numba CPU target (:func:`models._jit.compile_target`, as sorted JSON).
     """
 
     study: str
@@ -156,6 +158,7 @@ class BatchResult:
     n_run: int = 0
     host: str = ""
     model_version: str = ""
+    compile_target: str = ""
 
 
 def load_model(path: str):
@@ -273,7 +276,16 @@ def run_batch(payload: BatchPayload) -> BatchResult:
 
     return BatchResult(ctx.study, payload.block, payload.slices, derailed, values, status, limit,
                        monotone, reasons, n_run, f"{socket.gethostname()}:{os.getpid()}",
-                       str(SOURCE_HASH))
+                       str(SOURCE_HASH), compile_target_json())
+
+
+def compile_target_json() -> str:
+    """This process's Numba CPU target (:func:`models._jit.compile_target`) as sorted JSON."""
+    import json
+
+    from models._jit import compile_target
+
+    return json.dumps(compile_target(), sort_keys=True)
 
 
 def make_payloads(plan: StudyPlan, context: StudyContext,

@@ -52,6 +52,14 @@ MODEL_VERSION = "model_version"
 MODEL_VERSION_ATTRS: dict[str, str] = {
     "units": "1", "long_name": "index into the attrs model_versions of the models code version "
     "that computed the case"}
+# per-case index into the store attrs ``compile_targets`` (the Numba CPU target of each case)
+COMPILE_TARGET = "compile_target"
+COMPILE_TARGET_ATTRS: dict[str, str] = {
+    "units": "1", "long_name": "index into the attrs compile_targets of the Numba CPU target "
+    "the case's kernels were compiled for"}
+# the target entry of cases written before stores recorded it (issue 20)
+UNKNOWN_TARGET = ('{"cpu_name": "unknown", "cpu_features": "", '
+                  '"note": "written before stores recorded compile targets"}')
 
 # attrs of the dimension coordinates; (study, dim) entries override the plain dim entry
 COORD_ATTRS: dict = {

@@ -11,8 +11,11 @@ added at the end of each run for readers)::
     per line  limit_index (smallest derailing step, -1 none), monotone
     per case  model_version: index into the attrs ``model_versions`` (models source hashes) of
               the models code that computed the case (meaningful where status is not missing)
+    per case  compile_target: index into the attrs ``compile_targets`` (JSON of the Numba CPU
+              name and features, :func:`models._jit.compile_target`) of the worker that ran it
     attrs     resolved config YAML, config hashes, search, preset, package and code versions,
               model_versions / code_versions (one entry per models version present),
+              compile_targets (one entry per CPU target present),
               store_format (2: CRC32C-checksummed chunks, every chunk of a done block written)
 
 ``<out>/<study>.reasons.jsonl`` keeps the reason of every unstable or failed case (one JSON
@@ -32,6 +35,13 @@ holds only fill values (``write_empty_chunks=True``), so a chunk file missing fr
 is a fault that :mod:`sweep.verify` can see; a store records the models version of every case and
 refuses a resume by a different one unless ``allow_model_change=true``; one driver per store
 (:mod:`sweep.lock`).
+
+Compile targets (issue 20): Numba compiles for the host CPU, and round-off differs between CPU
+targets, so a chaotic near-limit case can derail a step earlier or later on another target.
+"Identical on resume" therefore means: the same models code *and* the same compile target. A
+store records the target of every case; a resume on another target, or a batch from a worker of
+another target, is accepted with a warning, and ``railsweep verify`` reports a store written on
+more than one target. Across targets read near-limit lines through the ensemble members.
 """
 
 from __future__ import annotations
@@ -48,11 +58,13 @@ from typing import Any
 
 import numpy as np
 
-from sweep.case import BatchResult
+from sweep.case import BatchResult, compile_target_json
 from sweep.config import ConfigError, RailsweepConfig
 from sweep.grid import StudyPlan
 from sweep.provenance import code_version, package_versions
 from sweep.schema import (
+    COMPILE_TARGET,
+    COMPILE_TARGET_ATTRS,
     COORD_ATTRS,
     FAILED,
     FLOAT_VARS,
@@ -63,6 +75,7 @@ from sweep.schema import (
     OK,
     SKIPPED,
     STATUS_NAMES,
+    UNKNOWN_TARGET,
     UNSTABLE,
     VARIABLES,
 )
@@ -153,6 +166,7 @@ def _template(plan: StudyPlan, attrs: dict):
         "limit_index": (line_dims, da.full(line_shape, -1, dtype=np.int32, chunks=line_chunks)),
         "monotone": (line_dims, da.zeros(line_shape, dtype=bool, chunks=line_chunks)),
         MODEL_VERSION: (plan.dims, da.zeros(shape, dtype=np.int16, chunks=chunks)),
+        COMPILE_TARGET: (plan.dims, da.zeros(shape, dtype=np.int16, chunks=chunks)),
     }
     for k in FLOAT_VARS:
         data[k] = (plan.dims, da.full(shape, np.nan, chunks=chunks))
@@ -166,6 +180,7 @@ def _template(plan: StudyPlan, attrs: dict):
                               flag_meanings=" ".join(STATUS_NAMES.values()))
     ds["derailed"].attrs["flag_meanings"] = "false true"
     ds[MODEL_VERSION].attrs.update(MODEL_VERSION_ATTRS)
+    ds[COMPILE_TARGET].attrs.update(COMPILE_TARGET_ATTRS)
     for d in plan.dims:
         ds[d].attrs.update(COORD_ATTRS.get((plan.name, d), COORD_ATTRS.get(d, {})))
     return ds
@@ -192,6 +207,7 @@ class StudyStore:
         self.plan = plan
         self.allow_model_change = bool(allow_model_change)
         self._versions: list[str] | None = None
+        self._targets: list[str] | None = None
 
     def model_versions(self) -> list[str]:
         """The models versions (source hashes) present, in the order cases index them."""
@@ -223,6 +239,26 @@ class StudyStore:
               f"{', '.join(self._versions)} (allow_model_change=true)", file=sys.stderr)
         self.consolidate()  # readers of consolidated metadata must see the new list at once
         return len(versions)
+
+    def compile_targets(self) -> list[str]:
+        """The compile targets present (JSON strings), in the order cases index them."""
+        if self._targets is None:
+            self._targets = stored_targets(self.path)
+        return list(self._targets)
+
+    def _target_index(self, target: str) -> int:
+        targets = self.compile_targets()
+        if target in targets:
+            return targets.index(target)
+        import zarr
+
+        group = zarr.open_group(str(self.path), mode="r+")
+        group.attrs.update({"compile_targets": [*targets, target]})
+        self._targets = [*targets, target]
+        if targets:
+            warn_targets(self.path, targets, target)
+        self.consolidate()
+        return len(targets)
 
     def status(self) -> np.ndarray:
         """The per-case status array as stored."""
@@ -280,6 +316,7 @@ class StudyStore:
         self._check_aligned(r.slices)
         version = getattr(r, "model_version", None) or models_version()
         vidx = self._version_index(version)
+        tidx = self._target_index(getattr(r, "compile_target", None) or compile_target_json())
         la = plan.line_axis
         line_dims = plan.dims[:la] + plan.dims[la + 1:]
         region = {d: s for d, s in zip(plan.dims, r.slices, strict=True)}
@@ -289,6 +326,7 @@ class StudyStore:
         for k in FLOAT_VARS:
             data[k] = (plan.dims, r.values[k])
         data[MODEL_VERSION] = (plan.dims, np.full(r.status.shape, vidx, np.int16))
+        data[COMPILE_TARGET] = (plan.dims, np.full(r.status.shape, tidx, np.int16))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             xr.Dataset(data).to_zarr(self.path, region=region, consolidated=False,
@@ -352,6 +390,7 @@ def provenance(cfg: RailsweepConfig, plan: StudyPlan, search: str, preset: str) 
         "code_version": code_version(),
         "model_versions": [models_version()],
         "code_versions": [code_version()],
+        "compile_targets": [],  # filled by the first batch of each worker target
         "store_format": STORE_FORMAT,
         "chunk_checksum": "crc32c",
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
@@ -381,6 +420,34 @@ def stored_versions(path: str | Path, attrs: dict | None = None) -> tuple[list[s
     return ([m.group(1)] if m else ["unknown"]), True
 
 
+def stored_targets(path: str | Path, attrs: dict | None = None) -> list[str]:
+    """The compile targets of a store (JSON strings; ``[]`` before its first batch)."""
+    if attrs is None:
+        import zarr
+
+        attrs = dict(zarr.open_group(str(path), mode="r").attrs)
+    return [str(t) for t in attrs.get("compile_targets") or []]
+
+
+def target_label(target: str) -> str:
+    """Short label (``"znver3 #1a2b3c4d"``) of a stored compile target JSON string."""
+    from models._jit import compile_target_label
+
+    try:
+        return compile_target_label(json.loads(target))
+    except (ValueError, TypeError, AttributeError):
+        return "unreadable"
+
+
+def warn_targets(path: Path, have: list[str], new: str) -> None:
+    """One stderr line: ``path`` now mixes cases of several compile targets."""
+    print(f"railsweep: warning: {Path(path).name} was written for CPU target(s) "
+          f"{', '.join(target_label(t) for t in have)} and now gets cases compiled for "
+          f"{target_label(new)}; near-limit cases can differ across targets (round-off), so a "
+          "resumed store is identical to an uninterrupted run only on one target "
+          "(railsweep verify lists the targets)", file=sys.stderr)
+
+
 def describe_versions(path: str | Path) -> str:
     """One line: which models version(s) wrote a store, with case counts when mixed."""
     import zarr
@@ -403,6 +470,24 @@ def _model_change(path: Path, have: list[str], now: str) -> ConfigError:
         f"{path} was written by models version {', '.join(have)} and this is models version "
         f"{now}; rerun with overwrite=true to replace it, out=PATH for a new store, or "
         "allow_model_change=true to add cases of the new version (each case records its own)")
+
+
+def _add_compile_target(path: Path, plan: StudyPlan) -> None:
+    """Give a store from before issue 20 a ``compile_target`` array: its done cases get the
+    entry ``UNKNOWN_TARGET`` (index 0). Every chunk is written, so the chunk-file check of a
+    format-2 store sees no missing chunk in the done blocks."""
+    import zarr
+
+    group = zarr.open_group(str(path), mode="r+")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        arr = group.create_array(COMPILE_TARGET, shape=plan.shape, chunks=plan.chunks,
+                                 dtype=np.int16, fill_value=0, compressors=chunk_codecs(),
+                                 dimension_names=plan.dims, attributes=COMPILE_TARGET_ATTRS,
+                                 config={"write_empty_chunks": True})
+        arr[...] = np.zeros(plan.shape, np.int16)  # every chunk stored: format 2 checks them
+    done = np.isin(np.asarray(group["status"][...]), (OK, UNSTABLE, FAILED, SKIPPED))
+    group.attrs.update({"compile_targets": [UNKNOWN_TARGET] if done.any() else []})
 
 
 def _add_model_version(path: Path, plan: StudyPlan, version: str) -> None:
@@ -473,6 +558,12 @@ def open_store(path: str | Path, plan: StudyPlan, cfg: RailsweepConfig, search: 
             raise _model_change(path, have, now)
         if MODEL_VERSION not in group:
             _add_model_version(path, plan, have[0])
+        if COMPILE_TARGET not in group:
+            _add_compile_target(path, plan)
+        targets = stored_targets(path)
+        here = compile_target_json()
+        if targets and here not in targets:  # early word; each worker's batch is checked too
+            warn_targets(path, targets, here)
         return StudyStore(path, plan, allow_model_change=allow_model_change)
     path.parent.mkdir(parents=True, exist_ok=True)
     reasons_path(path).unlink(missing_ok=True)

@@ -13,6 +13,10 @@ the check finds:
   failed) without a finite ``wall_time``; a skipped or absent cell with a ``wall_time`` or
   ``derailed``; a ``limit_index`` outside ``-1 .. n-1``;
 * **model version**: a case whose ``model_version`` does not index the attrs ``model_versions``;
+* **compile target**: a case whose ``compile_target`` does not index the attrs
+  ``compile_targets``. A store written on more than one Numba CPU target is not a fault (its
+  cases are what those targets computed) but is reported with the cases per target: near-limit
+  outcomes can differ across targets;
 * **reasons**: an unstable or failed case of a done block with no matching entry in
   ``<study>.reasons.jsonl`` (unparseable lines, e.g. torn by a kill, are only noted).
 
@@ -49,7 +53,14 @@ from sweep.schema import (
     UNSTABLE,
     VARIABLES,
 )
-from sweep.store import MODEL_VERSION, reasons_path, stored_versions
+from sweep.store import (
+    COMPILE_TARGET,
+    MODEL_VERSION,
+    reasons_path,
+    stored_targets,
+    stored_versions,
+    target_label,
+)
 
 RUN_CODES = (OK, UNSTABLE, FAILED)
 MAX_SHOWN = 12  # fault lines printed per store
@@ -91,6 +102,7 @@ class StoreReport:
     faults: list[Fault]
     notes: list[str]
     deep: bool
+    targets: list[str] = dataclasses.field(default_factory=list)
 
     @property
     def damaged_blocks(self) -> list[tuple[int, ...]]:
@@ -137,7 +149,7 @@ def _layout(group: Any) -> _Layout:
     la = dims.index(line_dim)
     line_dims = dims[:la] + dims[la + 1:]
     names = set(group.array_keys())
-    case_known = [*VARIABLES, MODEL_VERSION]
+    case_known = [*VARIABLES, MODEL_VERSION, COMPILE_TARGET]
     case_vars = tuple(n for n in case_known if n in names and
                       tuple(group[n].metadata.dimension_names) == dims)
     line_vars = tuple(n for n in LINE_VARIABLES if n in names and
@@ -225,6 +237,7 @@ def check_store(path: str | Path, deep: bool = True) -> StoreReport:
                            deep)
     fmt = int(attrs.get("store_format", 1))
     versions, legacy = stored_versions(path, attrs)
+    targets = stored_targets(path, attrs)
     faults: list[Fault] = []
     notes: list[str] = []
     blocks = lay.blocks()
@@ -254,13 +267,18 @@ def check_store(path: str | Path, deep: bool = True) -> StoreReport:
                                     f"coordinate does not decode ({type(exc).__name__}); "
                                     "rerun with overwrite=true"))
         status = data["status"]
-        _check_blocks(lay, data, done, versions, faults)
+        _check_blocks(lay, data, done, versions, faults, targets)
+        if COMPILE_TARGET in data:
+            _note_targets(data[COMPILE_TARGET], status, targets, notes)
         _check_reasons(path, lay, status, done, faults, notes)
     if legacy:
         notes.append("written before per-case model versions")
+    if COMPILE_TARGET not in lay.case_vars:
+        notes.append("written before per-case compile targets (issue 20)")
     counts = {name: int(np.sum(status == code)) for code, name in STATUS_NAMES.items()}
     faults = _dedupe(faults)
-    return StoreReport(path, counts, len(blocks), len(done), versions, fmt, faults, notes, deep)
+    return StoreReport(path, counts, len(blocks), len(done), versions, fmt, faults, notes, deep,
+                       targets)
 
 
 def _dedupe(faults: list[Fault]) -> list[Fault]:
@@ -273,8 +291,20 @@ def _dedupe(faults: list[Fault]) -> list[Fault]:
     return out
 
 
+def _note_targets(ct: np.ndarray, status: np.ndarray, targets: list[str],
+                  notes: list[str]) -> None:
+    """Note a store written on more than one compile target, with its cases per target."""
+    ran = np.isin(status, RUN_CODES)
+    used = [(i, int(((ct == i) & ran).sum())) for i in range(len(targets))]
+    used = [(i, n) for i, n in used if n]
+    if len(used) > 1:
+        parts = ", ".join(f"{target_label(targets[i])} ({n:,} cases)" for i, n in used)
+        notes.append(f"written on {len(used)} compile targets: {parts}; near-limit outcomes "
+                     "can differ across targets (round-off), read them through ensemble members")
+
+
 def _check_blocks(lay: _Layout, data: dict, done: list, versions: list[str],
-                  faults: list[Fault]) -> None:
+                  faults: list[Fault], targets: list[str] | None = None) -> None:
     status = data["status"]
     wall = data.get("wall_time")
     derailed = data.get("derailed")
@@ -309,6 +339,13 @@ def _check_blocks(lay: _Layout, data: dict, done: list, versions: list[str],
                 faults.append(Fault(b, MODEL_VERSION, "model version",
                                     f"index {sorted({int(x) for x in m})} outside the "
                                     f"{len(versions)} model_versions of the attrs"))
+        ct = data.get(COMPILE_TARGET)
+        if ct is not None and targets is not None:
+            m = ct[sl][np.isin(st, RUN_CODES)]
+            if ((m < 0) | (m >= len(targets))).any():
+                faults.append(Fault(b, COMPILE_TARGET, "compile target",
+                                    f"index {sorted({int(x) for x in m})} outside the "
+                                    f"{len(targets)} compile_targets of the attrs"))
         if limit is not None:
             lsl = sl[:lay.line_axis] + sl[lay.line_axis + 1:]
             li = limit[lsl]
@@ -397,12 +434,13 @@ def find_stores(out: Path) -> list[Path]:
 def _row(r: StoreReport, repaired: int | None) -> str:
     c = r.counts
     models = ",".join(v[:8] for v in r.versions) or "-"
+    targets = ",".join(target_label(t).split()[0] for t in r.targets) or "-"
     state = "ok" if not r.faults else f"{len(r.faults)} fault(s)"
     if repaired is not None and r.damaged_blocks:
         state += f", reset {len(r.damaged_blocks)} block(s)"
     return (f"{r.path.name:<18} {r.done_blocks:>5}/{r.n_blocks:<5} {c.get('ok', 0):>8,} "
             f"{c.get('unstable', 0):>8,} {c.get('failed', 0):>7,} {c.get('skipped', 0):>8,} "
-            f"{c.get('missing', 0):>8,}  {models:<17} {state}")
+            f"{c.get('missing', 0):>8,}  {models:<17} {targets:<14} {state}")
 
 
 def verify(out: str | Path, repair: bool = False, force_unlock: bool = False,
@@ -427,7 +465,7 @@ def verify(out: str | Path, repair: bool = False, force_unlock: bool = False,
     stores = find_stores(out)
     print(f"railsweep verify: {out} ({len(stores)} store(s))", file=file)
     print(f"{'store':<18} {'blocks done':>11} {'ok':>8} {'unstable':>8} {'failed':>7} "
-          f"{'skipped':>8} {'missing':>8}  {'models':<17} state", file=file)
+          f"{'skipped':>8} {'missing':>8}  {'models':<17} {'cpu targets':<14} state", file=file)
     left = 0
     details = []
     for path in stores:

@@ -2,9 +2,10 @@
 
 The element law (``models.vehicle.maxwell_step``) is checked on its own against closed forms:
 the bilinear relief law with a rigid series spring, and the complex stiffness of the linear
-Maxwell element ``k_s i w c / (k_s + i w c)`` with its series spring. In the car it must leave the
-default (``damper_model="linear"``) bit for bit unchanged, reproduce the linear dashpots when the
-relief and the series spring are taken out, and cap the yaw damper force at a kink.
+Maxwell element ``k_s i w c / (k_s + i w c)`` with its series spring. In the car it must
+reproduce the linear dashpots when the relief and the series spring are taken out, and cap the
+yaw damper force at a kink. The regression locks of the default physics (Maxwell dampers since
+issue 9) live here too; they hold on any CPU (issue 20, see the comment above them).
 """
 
 from __future__ import annotations
@@ -126,18 +127,81 @@ def test_maxwell_default_removes_the_dashpots_from_c():
     assert mx.dampers.par[1].tolist() == [KS_YAW, C_YAW, FR_YAW, C2_YAW]
 
 
-def test_regression_default_path_bit_for_bit():
+# -- regression locks of the default physics that hold on any CPU (issue 20) ---------------------
+# A near-limit derailing run is chaotic: a last-bit difference (another maths-library code path,
+# another Numba/LLVM version) moves its derailment by tens of steps, so a bit-for-bit lock of one
+# tests the machine, not the model (the lock before issue 20, 8921 steps at 4.5 m/s^2 bit for
+# bit, failed on AMD EPYC with 8922; it is in git history). These lock a run far from the limit
+# instead, at a tolerance its round-off growth justifies (measured by the next test), and a
+# derailment far above the limit by its outcome and time.
+#
+# Measured on AMD EPYC (znver3), numba 0.68.1: the lock run is bit-identical for the Numba
+# targets generic, sandybridge and znver3 and for OpenBLAS Prescott/Haswell kernels; glibc's
+# non-FMA maths variants (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA) move its histories by
+# 2e-8 of their scale, speed x (1 +- 1e-12) by 1e-8. LOCK_RTOL = 1e-5 is 500x that, and far
+# below what any model change moves (>= 1e-3). Regenerate: ``python tests/models/test_dampers.py``.
+LOCK_RTOL = 1e-5
+LOCK_SAMPLES = (100, 200, 300, 400, 500, 600, 700)  # history rows (every 0.01 s)
+LOCK = {  # A, 260 km/h, stiff structure, 2 Hz tapered sine at 4.0 m/s^2 (limit 6.25): safe
+    "n_steps": 15000,
+    "max_lateral": 0.008552840245232925,
+    "max_lift": 0.00017604540349721763,
+    "psa": 4.205988388457721,
+    "body_y": (0.00812317137454606, 0.013417573349601789, 0.00947640780604376,
+               0.009506752897345429, 0.004343270642685544, 0.0011016005725361226,
+               0.00022892254007055314),
+    "body_roll": (0.0009514225117581687, 0.006765639188952549, 0.0030211546663869975,
+                  0.00463044800539117, 0.0013238874369739674, 0.0015314664541365808,
+                  -0.0007243734118107579),
+}
+DERAIL_LOCK = (8.0, 2.35, 0.05)  # 2 Hz at 8 m/s^2 (1.3 x the limit): derails at 2.35 +- 0.05 s
+
+
+def _lock_run(amplitude: float = 4.0, speed_factor: float = 1.0, freq: float = 2.0):
+    _, ag = sine_wave(SineWaveParams(frequency=freq, amplitude=amplitude, dt=0.01))
+    return simulate(VehicleParams(), WheelRailParams(), STIFF, ag, 0.01, V260 * speed_factor,
+                    histories=True)
+
+
+def _fingerprint(r) -> dict:
+    h = r.histories
+    return {"n_steps": r.n_steps, "max_lateral": r.max_lateral, "max_lift": r.max_lift,
+            "psa": float(r.psa),
+            **{k: tuple(float(h[k][i]) for i in LOCK_SAMPLES) for k in ("body_y", "body_roll")}}
+
+
+def _assert_fingerprint(got: dict, want: dict, rtol: float) -> None:
+    assert got["n_steps"] == want["n_steps"]
+    for k in ("max_lateral", "max_lift", "psa"):
+        assert got[k] == pytest.approx(want[k], rel=rtol), k
+    for k in ("body_y", "body_roll"):
+        scale = max(abs(v) for v in want[k])
+        np.testing.assert_allclose(got[k], want[k], rtol=0, atol=rtol * scale, err_msg=k)
+
+
+def test_regression_default_path_safe_run():
     """Regression lock (not validation) of the default physics since issue 9 (axle spin balance,
-    spin creep, rolled tables, Maxwell dampers, sec_lat_k 2 MN/m): vehicle A at 260 km/h on the
-    stiff structure, 1 Hz tapered sine at 4.5 m/s^2 (derails). If the default physics changes on
-    purpose, update these together with the locks of test_regression_vehicle_limits.py. (The
-    lock before issue 9, commit b8f387a's values at 4.0 m/s^2, is in git history.)"""
-    _, ag = sine_wave(SineWaveParams(frequency=1.0, amplitude=4.5, dt=0.01))
-    r = simulate(VehicleParams(), WheelRailParams(), STIFF, ag, 0.01, V260)
-    assert (r.derailed, r.n_steps) == (True, 8921)
-    assert r.max_lateral.hex() == "0x1.1f3c9dc4e0881p-4"
-    assert r.max_lift.hex() == "0x1.bc7dbdf83c73cp-5"
-    assert float(r.psa).hex() == "0x1.26d01b4f61714p+2"
+    spin creep, rolled tables, Maxwell dampers, sec_lat_k 2 MN/m). If the default physics changes
+    on purpose, update it together with the locks of test_regression_vehicle_limits.py."""
+    r = _lock_run()
+    assert r.status == "ok" and not r.derailed
+    _assert_fingerprint(_fingerprint(r), LOCK, LOCK_RTOL)
+
+
+def test_the_lock_run_is_not_chaotic():
+    # what justifies LOCK_RTOL: a 1e-12 change of the speed (a round-off-sized input error) moves
+    # the lock run's fingerprint by < 1e-7, so round-off of any CPU stays far inside 1e-5
+    base = _fingerprint(_lock_run())
+    for f in (1.0 + 1e-12, 1.0 - 1e-12):
+        _assert_fingerprint(_fingerprint(_lock_run(speed_factor=f)), base, 1e-7)
+
+
+def test_regression_default_path_derails_far_above_the_limit():
+    amp, t_lock, tol = DERAIL_LOCK
+    r = _lock_run(amplitude=amp)
+    assert r.status == "ok" and r.derailed
+    assert r.max_lateral >= 0.07  # the derailment criterion, |u| >= 70 mm
+    assert abs(r.t_derail - t_lock) <= tol  # tol = 1/5 of the 2 Hz half-period
 
 
 def test_maxwell_without_relief_and_with_a_rigid_spring_is_the_linear_dashpot():
@@ -185,3 +249,10 @@ def test_bad_damper_options_raise_one_line():
         VehicleParams(damper_model="maxwell", yaw_damper_c2=300e3)
     with pytest.raises(ParameterError, match=r"vehicle\.lateral_damper_relief_force=0\.0 N is out of range"):
         VehicleParams(lateral_damper_relief_force=0.0)
+
+
+if __name__ == "__main__":  # print the lock values after a deliberate physics change
+    fp = _fingerprint(_lock_run())
+    print(fp)
+    r = _lock_run(amplitude=DERAIL_LOCK[0])
+    print("derails", r.derailed, "at", r.t_derail, "s")

@@ -13,9 +13,16 @@ moved every stored limit; the values below are the record rewritten by the workf
 Three stored limits sit where the outcome is chaotic: a relative change of the speed of 1e-12
 flips the 1 Hz sine at 4.25 m/s^2, the 2 Hz sine at 6.125-6.25 m/s^2 and the 360 km/h kink at
 14.5 mrad between safe and derailing (and the 10 mm-fillet case at 4.25-4.375). A lock there
-would test the rounding, not the model, so those lock the nearest amplitudes at which 8 speeds
-within +-1.3e-11 all gave the same outcome (checked on this revision). The ensemble members of
-issue 9 item 5 are the real answer to that sensitivity.
+would test the rounding, not the model, so those lock the nearest amplitudes whose outcome is
+robust to round-off.
+
+Portability (issue 20): every amplitude below gave the same outcome in 18 runs: speed x (1 + e)
+for e = 0, +-1e-10, +-3e-10, +-1e-9, +-3e-9, each with glibc's default maths and with its non-FMA
+code paths (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA``), on AMD EPYC (znver3); the Numba CPU
+target (generic, sandybridge, znver3) changes nothing bit for bit. That check moved one lock:
+the 2 Hz "derails" amplitude 6.5 m/s^2 stayed on the rails in 2 of the 9 non-FMA runs, so it is
+7.0 m/s^2 now (18 of 18 derail). CI reruns this file with the generic target and the non-FMA
+maths (.ci/run). The ensemble members of issue 9 item 5 are the real answer to that sensitivity.
 Settings as in the workflow (tests/models/_vehicle_runs.py).
 
 If a lock trips on purpose (a model change), rerun the workflow, update the docs and the numbers
@@ -37,7 +44,8 @@ from models.contact import WheelRailParams
     [
         (0.5, 2.125, 2.25),  # docs/validation-vehicle.json studies.sine, A, 0.5 Hz
         (1.0, 4.125, 4.5),  # ... 1.0 Hz: stored 4.25 (round-off sensitive, see above)
-        (2.0, 5.75, 6.5),  # ... 2.0 Hz: stored 6.25 (last safe 6.125, both round-off sensitive)
+        (2.0, 5.75, 7.0),  # ... 2.0 Hz: stored 6.25 (last safe 6.125, both round-off sensitive;
+        # 6.5 is too: it stays on the rails in 2 of 9 runs with the non-FMA maths, see above)
     ],
 )
 def test_regression_sine_limit_of_vehicle_a(freq, safe, derails):
@@ -64,7 +72,10 @@ def test_regression_kink_limit_of_vehicle_a(speed_kmh, safe, derails):
 def test_regression_sine_limit_with_a_10mm_flange_root():
     """A 10 mm throat fillet (vs 15 mm) once halved every limit (1 Hz: 4.0 -> 1.9 m/s^2) through
     a diverging rail solve. Issue 9: 1 Hz limit 4.25 m/s^2 (15 mm: 4.25), round-off sensitive at
-    4.25-4.375, so locked at 4.125 (safe) and 4.5 (derails)."""
+    4.25-4.375, so locked at 4.125 (safe) and 4.5 (derails). Note (issue 20): on today's default
+    jis60 rail these two runs give the same derailment times as the 15 mm fillet to the step in
+    all 18 runs of the portability check, so the throat is not reached before derailment here; the
+    lock still guards the rail solve against the old divergence."""
     wr10 = dataclasses.replace(WheelRailParams(), flange_root_radius=0.010)
     assert not sine_run(1.0, 4.125, wr10).derailed
     assert sine_run(1.0, 4.5, wr10).derailed
