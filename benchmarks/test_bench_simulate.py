@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from _figures import report, timed
 
-from models.contact import WheelRailParams
 from models.simulate import simulate, warmup
 from models.structure import StructureParams
 from models.units import KMH_TO_M_S
 from models.vehicle import VehicleParams
+from models.wheel_rail import WheelRailParams
 
 DT_IN = 0.01
 T_RUN = 30.0

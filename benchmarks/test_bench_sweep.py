@@ -22,8 +22,8 @@ import pytest
 from _figures import report, timed
 
 from sweep.backends import ClusterSpec, open_backend
-from sweep.case import make_payloads, run_batch, warmup
-from sweep.runner import build
+from sweep.engine.run import build
+from sweep.engine.worker import make_payloads, run_batch, warmup
 
 N_BLOCKS = 4
 N_WORKERS = 2

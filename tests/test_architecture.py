@@ -10,6 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -63,7 +65,7 @@ def test_models_tests_import_only_the_models_layer():
     folder = ROOT / "tests" / "models"
     files = sorted(folder.glob("*.py"))
     assert len(files) >= 9, files
-    helpers = {p.stem for p in files}  # tests/models' own helper modules (e.g. _vehicle_runs)
+    helpers = {p.stem for p in files}  # tests/models' own helper modules (e.g. conftest)
     allowed = MODELS_TESTS_ALLOWED | REFERENCE_LIBRARIES | helpers | set(sys.stdlib_module_names)
     bad = {p.name: sorted(_imported_roots(p) - allowed) for p in files}
     bad = {k: v for k, v in bad.items() if v}
@@ -77,3 +79,54 @@ def test_the_import_scan_sees_every_form(tmp_path):
                    "def f():\n    import hydra\n    yaml = pytest.importorskip('yaml')\n"
                    "from . import sibling\n")
     assert _imported_roots(src) == {"os", "sweep", "hydra", "yaml"}
+
+
+def import_cycles(package: str, path: Path | None = None) -> list[list[str]]:
+    """The import cycles among the modules of ``package`` (grimp, the graph of import-linter).
+
+    Every import counts: module level, inside functions and under ``TYPE_CHECKING``. A cycle is
+    reported once, as the shortest chain from one module back to itself, starting at its
+    alphabetically first module.
+    """
+    import grimp
+
+    if path is not None:
+        sys.path.insert(0, str(path))
+    try:
+        graph = grimp.build_graph(package, cache_dir=None)
+    finally:
+        if path is not None:
+            sys.path.remove(str(path))
+    cycles, seen = [], set()
+    for mod in sorted(graph.modules):
+        for dep in sorted(graph.find_modules_directly_imported_by(mod)):
+            chain = graph.find_shortest_chain(importer=dep, imported=mod)
+            if chain is None:
+                continue
+            cyc = [mod, *chain]  # mod -> dep -> ... -> mod
+            key = frozenset(cyc)
+            if key not in seen:
+                seen.add(key)
+                cycles.append(cyc)
+    return cycles
+
+
+@pytest.mark.parametrize("package", ["models", "sweep"])
+def test_src_has_no_import_cycles(package):
+    cycles = import_cycles(package)
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def test_the_cycle_check_finds_a_deliberate_cycle(tmp_path):
+    pkg = tmp_path / "cyclepkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from cyclepkg import b\n")
+    (pkg / "b.py").write_text("def f():\n    from cyclepkg.c import g\n")  # a lazy import
+    (pkg / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                              "    from cyclepkg.a import x\n")  # a type-only import
+    (pkg / "d.py").write_text("import cyclepkg.a\n")  # imports into the cycle, not part of it
+    cycles = import_cycles("cyclepkg", tmp_path)
+    assert [sorted(c[:-1]) for c in cycles] == [["cyclepkg.a", "cyclepkg.b", "cyclepkg.c"]]
+    (pkg / "c.py").write_text("")  # broken: no cycle left
+    assert import_cycles("cyclepkg", tmp_path) == []

@@ -46,7 +46,7 @@ FIG = ROOT / "docs" / "figures"
 JSON_OUT = ROOT / "docs" / "multiple-angle.json"
 LIMITS_STORE = ROOT / "docs" / "reproduction" / "differential-limits.zarr"
 
-BOGIE_HALF = 7.5  # bogie-centre half distance a [m] (DESIGN §5: bogie centres 15 m apart)
+BOGIE_HALF = 7.5  # bogie-centre half distance a [m] (paper [R1] §2.3: bogie centres 15 m apart)
 AXLE_HALF = 1.25  # axle half distance l1 [m] (axles 2.5 m apart)
 THETA = 10.0  # reference angle [mrad]; every demand here is linear in theta, ratios do not depend on it
 SPANS_THEORY = np.unique(np.concatenate([np.linspace(0.2, 5.0, 49), np.linspace(5.0, 200.0, 391)]))
@@ -575,7 +575,7 @@ def main(argv=None) -> dict:
         res["runs"], res["runs_models_version"] = saved["rows"], saved["models_version"]
         res["runs_summary"] = summarise_runs(saved["rows"])
     elif not args.no_runs:
-        from sweep.store import models_version
+        from sweep.engine.store import models_version
 
         t1 = time.perf_counter()
         res["runs"] = targeted_runs(args.procs)

@@ -72,7 +72,7 @@ def compile_target() -> dict[str, str]:
     Numba compiles for the host CPU unless ``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES`` say
     otherwise. Instruction selection and vector width differ between targets, so the round-off
     of a kernel can differ too, and a chaotic near-limit run can end a step earlier or later on
-    another target. Stores record this per batch (``sweep.store``) next to the models version.
+    another target. Stores record this per batch (``sweep.engine.store``) next to the models version.
 
     Returns
     -------

@@ -29,13 +29,13 @@ vertical overlap ``dz = dz0 + zeta(e_c) - zeta(e_c0) - z_l`` (``z_l``: vertical 
 the wheel at the contact point from its static position, ``dz0`` the static overlap) the normal
 penetration is ``dn = dz cos gamma`` and
 
-    N = (dn / G)^(3/2) + c_n d(dn)/dt     (Hertz, zero when dn <= 0: the wheel has lifted)
+    N = (dn / G)^(3/2) + c_n d(dn)/dt     (Hertz [R16], zero when dn <= 0: the wheel has lifted)
 
 The rail spring balances the wheel's outward force on the rail,
 ``k_t y_r = N sin gamma - T_y cos gamma``; ``y_r`` is solved each step to ``RAIL_TOL`` newtons
 by a bracketed Newton iteration started from the extrapolated last values (the Hertz contact is
 ~30 times stiffer than ``k_t``, so the pair acts as the rail-tilting spring in series with a
-nearly rigid contact once the flange touches: the "flange force" of Tokunaga et al. 2021 §2.1).
+nearly rigid contact once the flange touches: the "flange force" of Tokunaga et al. 2021 [R1] §2.1).
 Where the rigid contact point jumps (two-point contact: for a throat fillet tighter than the
 rail's 13 mm gauge corner the contact leaves the tread at 1.4 deg and lands on the 65 deg flange
 face) the table's ``gamma`` rises within one cell; the equilibrium then sits on that cell with
@@ -50,10 +50,10 @@ coefficients from the local curvatures (``contact_mechanics="hertz"``; ``"consta
 ``hertz_g``, ``creep_f11``, ``creep_f22`` and no spin). :func:`contact_table` is the 1-D table
 of the level wheel (``alpha = 0``); docs/contact-geometry.md.
 
-Creep forces in the contact plane follow Kalker's linear theory with spin,
+Creep forces in the contact plane follow Kalker's linear theory with spin [R4],
 ``T_x = -f11 xi_x``, ``T_y = -f22 xi_y - f23 phi``, ``M_z = f23 xi_y - f33 phi``
 (``f11, f22 ~ N^(2/3)``, ``f23 ~ N``, ``f33 ~ N^(4/3)``), scaled together by the
-Shen–Hedrick–Elkins factor of ``|(T_x, T_y)|`` against ``mu N`` (:func:`creep_forces`). Creepages:
+Shen–Hedrick–Elkins factor [R5] of ``|(T_x, T_y)|`` against ``mu N`` (:func:`creep_forces`). Creepages:
 
     xi_x = 1 - r Omega - y_c psi'/V              (longitudinal; y_c lateral arm of the contact)
     xi_y = (v_eta cos gamma + v_z sin gamma)/V  (lateral, in the inclined contact plane)
@@ -65,7 +65,7 @@ sliding velocity of the wheel against the rail head (including ``-V psi`` from t
 ``v_z`` the vertical velocity of the wheel point. Forces on the wheel: outward
 ``L = -N sin gamma + T_y cos gamma``, upward ``Z = N cos gamma + T_y sin gamma``, forward ``T_x``,
 spin moment ``M_z`` about the normal. Flange climbing is not scripted: on the flange face (steep
-``gamma``) the normal force holds the wheel unless the lateral push beats the Nadal-like ratio,
+``gamma``) the normal force holds the wheel unless the lateral push beats the Nadal-like ratio [R30],
 the wheel then rises along ``zeta`` to the flange height, and once the flange tip is on the rail
 head (``gamma`` ~ 0) nothing holds it laterally any more.
 """
@@ -73,181 +73,41 @@ head (``gamma`` ~ 0) nothing holds it laterally any more.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from models._jit import inline_kernel, kernel
-from models.contact_geometry import (
+from models.wheel_rail import (
     T_COS,
+    T_G,
+    T_K11,
+    T_K22,
+    T_K23,
+    T_K33,
     T_R,
     T_SIN,
     T_TAN,
     T_XI,
     T_ZETA,
-    ContactTable,
-    contact_table,
-    rail_profile,
-    wheel_profile,
+    WheelRailParams,
 )
-from models.params import Validated, quantity
 
 __all__ = [
-    "TREADS",
-    "ContactTable",
-    "WheelRailParams",
     "contact_arrays",
-    "contact_table",
     "creep_forces",
-    "rail_profile",
     "rail_solve",
     "spin_balance",
     "spin_update",
     "static_contact",
     "wheel_forces",
     "wheel_loads",
-    "wheel_profile",
 ]
 
-TREADS = ("cone", "arc")
-# Columns 6..10 of the 2-D table (models.contact_geometry.contact_table_2d): Hertz constant and
-# Kalker coefficient factors per contact point
-T_G, T_K11, T_K22, T_K23, T_K33 = range(6, 11)
-RAIL_SECTIONS = ("jis60", "arc")
-CONTACT_MECHANICS = ("hertz", "constant")
 
 # Kernel parameter vector layout (contact_arrays)
 C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0 = range(8)
 N_CPARAMS = 8
 
-
-
-@dataclass(frozen=True)
-class WheelRailParams(Validated):
-    """Wheel and rail profiles, Hertz and Kalker constants, friction and rail tilting."""
-
-    _prefix = "contact."
-
-    tread: str = quantity("cone", "", doc="tread shape: cone (1/40) | arc",
-                          source="assumed: 1/40 cone (older tread); arc tread of later "
-                                 "Shinkansen bogies [R10], docs/references.md")
-    wheel_radius: float = quantity(0.43, "m", 0.3, 0.6, doc="nominal rolling radius r0",
-                                   source="[R11] 860 mm wheel (DT204A); [R7] 0.43 m")
-    conicity: float = quantity(0.025, "1", 0.0, 0.2, doc="tread slope at the tape circle",
-                               source="assumed (1/40 cone, see tread)")
-    tread_arc_radius: float = quantity(0.5, "m", 0.05, 10.0,
-                                       doc="arc tread: cross-section radius toward the flange",
-                                       source="assumed (no public profile found)")
-    flange_height: float = quantity(0.030, "m", 0.015, 0.045, doc="flange height above tread",
-                                    source="assumed (no public Shinkansen profile found)")
-    flange_angle_deg: float = quantity(65.0, "deg", 28.0, 83.0,
-                                       doc="flange face angle from horizontal",
-                                       source="assumed (no public Shinkansen profile found)")
-    flange_root_radius: float = quantity(0.015, "m", 0.002, 0.03, doc="throat fillet radius",
-                                         source="assumed (limits insensitive 10 vs 15 mm)")
-    flange_tip_radius: float = quantity(0.010, "m", 0.002, 0.02, doc="flange tip radius",
-                                        source="assumed (no public profile found)")
-    flange_clearance: float = quantity(
-        0.0075, "m", 0.001, 0.02,
-        doc="lateral play per side between flange and gauge face (14 mm below rail top)",
-        source="derived: (1435 - 1360 - 2 x 30 mm)/2 from gauge, back-to-back and an assumed "
-               "30 mm flange thickness",
-    )
-    rail_half_width: float = quantity(0.0325, "m", 0.02, 0.04, doc="half width of rail head",
-                                      source="[R12] JIS E 1101 60 kg rail, head 65 mm")
-    rail_crown_radius: float = quantity(0.3, "m", 0.05, 2.0,
-                                        doc="rail crown radius (centre arc; arc: the only one)",
-                                        source="[R14] 60E1 R300 as proxy for JIS 60 kg (radii not "
-                                               "found [R12]), docs/contact-geometry.md")
-    rail_corner_radius: float = quantity(0.013, "m", 0.003, 0.03, doc="gauge corner radius",
-                                         source="[R14] 60E1 R13 as proxy (JIS value not found "
-                                                "[R12])")
-    contact_half_distance: float = quantity(0.7465, "m", 0.6, 0.9,
-                                            doc="lateral half distance of contact points b0",
-                                            source="[R8] (0.7465 m), 1435 mm gauge")
-    mu: float = quantity(0.3, "1", 0.0, 1.0, doc="wheel-rail friction coefficient",
-                         source="assumed (usual dry-rail value)")
-    hertz_g: float = quantity(5.18e-8, "m/N^(2/3)", 1e-9, 1e-6, lo_open=True,
-                              doc="Hertz constant G: dn = G N^(2/3)",
-                              source="[R13] 4.57e-8 R^-0.149 at R = 0.43 m; Hertz check "
-                                     "4.93e-8, docs/references.md")
-    creep_f11: float = quantity(1.0e7, "N", 0.0, 1e9, doc="Kalker longitudinal coefficient",
-                                source="assumed; [R4] form G ab C11, implies C11 = 4.7 at "
-                                       "56 kN, docs/references.md")
-    creep_f22: float = quantity(0.9e7, "N", 0.0, 1e9, doc="Kalker lateral coefficient",
-                                source="assumed; [R4] form G ab C22, implies C22 = 4.2 at "
-                                       "56 kN, docs/references.md")
-    creep_ref_load: float = quantity(56e3, "N", 1.0, 1e6, doc="load at which f11, f22 hold",
-                                     source="derived: 46 t x g / 8 = 56.4 kN [R1]")
-    rail_tilt_stiffness: float = quantity(3.0e7, "N/m", 1e5, 1e10,
-                                          doc="lateral (rail-tilting) stiffness of a rail head",
-                                          source="assumed (no public value); calibration scan (15/30/50 "
-                                                 "MN/m) kept it, docs/validation-vehicle.md")
-    contact_damping: float = quantity(2.0e4, "N*s/m", 0.0, 1e7,
-                                      doc="normal contact damping",
-                                      source="assumed (no public value found)")
-    table_step: float = quantity(1e-4, "m", 1e-5, 1e-3, doc="contact table resolution",
-                                 source="numerical choice")
-    table_range: float = quantity(0.095, "m", 0.075, 0.15,
-                                  doc="contact table covers |e| <= this",
-                                  source="numerical choice (> 70 mm derailment bound)")
-    # --- issue 9 finding 2: rolled profiles, rail section, wheel edge, per-point Hertz/Kalker ---
-    rail_section: str = quantity("jis60", "", doc="rail head: jis60 (crown, side and corner "
-                                 "arcs, 65 mm head) | arc (one crown arc and corner arcs, "
-                                 "pre-issue-9); both canted by rail_inclination",
-                                 source="[R12] 65 mm head, [R14] 60E1 radii as proxy, crown arc "
-                                        "over +-10 mm assumed, docs/contact-geometry.md")
-    rail_inclination: float = quantity(0.025, "1", 0.0, 0.1,
-                                       doc="rail cant toward the track centre (tan of the "
-                                           "angle); the gauge point 14 mm below the head top "
-                                           "stays at -rail_half_width",
-                                       source="assumed: 1/40 rail inclination (conforms with the "
-                                              "1/40 cone); 0 with arc: pre-issue-9 rail")
-    rail_side_radius: float = quantity(0.08, "m", 0.02, 1.0,
-                                       doc="jis60: side arc between crown and gauge/field corner",
-                                       source="[R14] 60E1 R80 as proxy (JIS value not found [R12])")
-    wheel_outer_edge: float = quantity(0.065, "m", 0.03, 1.0,
-                                       doc="field-side edge of the wheel, outward from the tape "
-                                           "circle, 5 mm rounding into an 80 deg face (>= 0.5 m: "
-                                           "no edge, pre-issue-9)",
-                                       source="[R15] 135 mm wide wheel, tape circle 70 mm from "
-                                              "the back face (UIC/EN proxy; no Shinkansen value "
-                                              "found)")
-    contact_mechanics: str = quantity("hertz", "", doc="hertz: Hertz and Kalker (spin included) "
-                                      "constants per contact point from the profile curvatures | "
-                                      "constant: hertz_g, creep_f11, creep_f22 everywhere, no spin",
-                                      source="[R4] Kalker's C11..C33 table, [R16] Hertz, "
-                                             "docs/contact-geometry.md")
-    young_modulus: float = quantity(2.1e11, "Pa", 1e10, 1e12, doc="wheel and rail steel E",
-                                    source="steel handbook value")
-    poisson_ratio: float = quantity(0.28, "1", 0.0, 0.5, hi_open=True,
-                                    doc="wheel and rail steel Poisson ratio (Kalker table "
-                                        "interpolated in nu between 0, 0.25, 0.5)",
-                                    source="steel handbook value")
-    roll_range: float = quantity(0.07, "rad", 0.0, 0.15,
-                                 doc="contact table covers wheelset roll |phi| <= this (the 80 deg "
-                                     "wheel faces overhang beyond ~0.17 rad)",
-                                 source="numerical choice (wheelset roll reaches 2-3 deg)")
-    roll_step: float = quantity(0.0043633, "rad", 1e-4, 0.05,
-                                doc="contact table resolution in roll (0.25 deg; the grid "
-                                    "step is roll_range / round(roll_range / roll_step))",
-                                source="numerical choice")
-
-    @property
-    def flange_angle(self) -> float:
-        """Flange face angle from horizontal [rad] (the kernels' unit)."""
-        return math.radians(self.flange_angle_deg)
-
-    def _check(self) -> None:
-        super()._check()
-        if self.tread not in TREADS:
-            self.fail("tread", self.tread, f"valid treads are {', '.join(TREADS)}")
-        if self.rail_section not in RAIL_SECTIONS:
-            self.fail("rail_section", self.rail_section,
-                      f"valid rail sections are {', '.join(RAIL_SECTIONS)}")
-        if self.contact_mechanics not in CONTACT_MECHANICS:
-            self.fail("contact_mechanics", self.contact_mechanics,
-                      f"valid choices are {', '.join(CONTACT_MECHANICS)}")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -258,7 +118,13 @@ class WheelRailParams(Validated):
 @inline_kernel
 def offset_cell(u, n):
     """Offset cell ``(i, f, flat)`` of a table with ``n`` offset rows at grid coordinate ``u``
-    (``(e - e0) / de``): end rows are held outside the table (``flat``: no slope there)."""
+    (``(e - e0) / de``): end rows are held outside the table (``flat``: no slope there).
+
+    Examples
+    --------
+    >>> offset_cell(2.5, 10), offset_cell(12.0, 10), offset_cell(-1.0, 10)
+    ((2, 0.5, False), (8, 1.0, True), (0, 0.0, True))
+    """
     if u > 0.0 and u < n - 1:
         i = int(u)
         return i, u - i, False
@@ -269,7 +135,15 @@ def offset_cell(u, n):
 
 @inline_kernel
 def roll_cell(a0, inv_da, n_a, alpha):
-    """Roll cell ``(ia, ib, fa)`` of a 2-D table for local roll ``alpha`` [rad] (held at the ends)."""
+    """Roll cell ``(ia, ib, fa)`` of a 2-D table for local roll ``alpha`` [rad] (held at the ends).
+
+    Examples
+    --------
+    Five rolls from -0.02 rad in steps of 0.01 rad; a single-roll table has one cell:
+
+    >>> roll_cell(-0.02, 100.0, 5, 0.005), roll_cell(-0.02, 100.0, 5, 1.0), roll_cell(0.0, 1.0, 1, 0.3)
+    ((2, 3, 0.5), (3, 4, 1.0), (0, 0, 0.0))
+    """
     if n_a < 2:
         return 0, 0, 0.0
     ua = (alpha - a0) * inv_da
@@ -283,7 +157,14 @@ def roll_cell(a0, inv_da, n_a, alpha):
 
 @inline_kernel
 def table_value(tab, ia, ib, fa, i, f, c):
-    """Bilinear value of column ``c`` between roll rows ``ia``/``ib`` and offset cells ``i``/``i+1``."""
+    """Bilinear value of column ``c`` between roll rows ``ia``/``ib`` and offset cells ``i``/``i+1``.
+
+    Examples
+    --------
+    >>> tab = np.array([[[0.0], [1.0], [2.0]], [[3.0], [4.0], [5.0]]])  # (roll, offset, column)
+    >>> table_value(tab, 0, 1, 0.5, 1, 0.5, 0)  # midway in both: mean of 1, 2, 4, 5
+    3.0
+    """
     ga = 1.0 - fa
     v0 = ga * tab[ia, i, c] + fa * tab[ib, i, c]
     v1 = ga * tab[ia, i + 1, c] + fa * tab[ib, i + 1, c]
@@ -307,7 +188,7 @@ N_WSTATE = 19
 
 @inline_kernel
 def _saturate(fx, fy, mun):
-    """Shen–Hedrick–Elkins factor ``k = T/T_lin`` and slope ``dsat = dT/dT_lin`` [1]."""
+    """Shen–Hedrick–Elkins factor ``k = T/T_lin`` and slope ``dsat = dT/dT_lin`` [1] ([R5])."""
     t2 = fx * fx + fy * fy
     if t2 <= 0.0:
         return 1.0, 1.0, t2
@@ -330,6 +211,25 @@ def creep_forces(st, omega, mu):
     wheel's own frame; local frame, lateral outward). ``st`` from :func:`rail_solve`.
 
     Returns ``(T_x [N], T_y [N], M_z [N m], dT_x/d omega [N m])``.
+
+    References
+    ----------
+    [R4] Kalker 1990 (linear law with spin).
+    [R5] Shen, Hedrick & Elkins 1983 (saturation).
+    [R19] Garg & Dukkipati 1984 (sign of the spin term, a check).
+
+    Examples
+    --------
+    A hand-made state: a wheel carrying 56 kN with ``f11 = 10 MN``. A longitudinal creepage of
+    1e-4 gives nearly ``-f11 xi_x`` (2 % saturated); one of 1e-2 saturates at ``mu N``:
+
+    >>> st = np.zeros(N_WSTATE)
+    >>> st[W_FN], st[W_F11], st[W_F22], st[W_R], st[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
+    >>> for xi_x in (1e-4, 1e-2):
+    ...     tx, ty, mz, dtx = creep_forces(st, (1.0 - xi_x) / 0.43, 0.3)  # xi_x = 1 - r omega
+    ...     print(round(tx / (-1e7 * xi_x), 3), round(abs(tx) / (0.3 * 56e3), 3))
+    0.98 0.058
+    0.168 1.0
     """
     fn = st[W_FN]
     if fn <= 0.0:
@@ -355,7 +255,16 @@ def creep_forces(st, omega, mu):
 @inline_kernel
 def spin_update(st, omega, mu):
     """Store the creep forces of one wheel at spin ``omega`` in ``st`` (``W_TX``, ``W_TY``,
-    ``W_MZ``) and return how far ``T_y`` moved from the rail solve's value [N]."""
+    ``W_MZ``) and return how far ``T_y`` moved from the rail solve's value [N].
+
+    Examples
+    --------
+    >>> st = np.zeros(N_WSTATE)
+    >>> st[W_FN], st[W_F11], st[W_F22], st[W_R], st[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
+    >>> moved = spin_update(st, (1.0 - 1e-4) / 0.43, 0.3)
+    >>> moved, round(float(st[W_TX]), 1) == round(creep_forces(st, (1.0 - 1e-4) / 0.43, 0.3)[0], 1)
+    (0.0, True)
+    """
     fx, fy, mz, _ = creep_forces(st, omega, mu)
     st[W_TX] = fx
     st[W_TY] = fy
@@ -377,6 +286,21 @@ def spin_balance(st_l, st_r, omega, mu):
     The creep forces at the returned spin are left in ``st_l``/``st_r`` (``W_TX``, ``W_TY``,
     ``W_MZ``, as :func:`spin_update`); the returned spin is the last one evaluated, so the
     torque balance holds to the last Newton step (< :data:`SPIN_TOL`).
+
+    Examples
+    --------
+    Two loaded wheels of rolling radii 0.430 and 0.431 m: the axle spins between the two
+    pure-rolling values, one wheel drives and the other brakes, and their torques cancel:
+
+    >>> left = np.zeros(N_WSTATE)
+    >>> left[W_FN], left[W_F11], left[W_F22], left[W_R], left[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
+    >>> right = left.copy()
+    >>> right[W_R] = 0.431
+    >>> om = spin_balance(left, right, 1.0 / 0.43, 0.3)
+    >>> bool(1.0 / 0.431 < om < 1.0 / 0.43), bool(left[W_TX] < 0.0 < right[W_TX])
+    (True, True)
+    >>> bool(abs(0.43 * left[W_TX] + 0.431 * right[W_TX]) < 1.0)  # axle torque [N m]
+    True
     """
     lo = math.inf
     hi = -math.inf
@@ -530,6 +454,30 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     contact point jumps and ``gamma`` rises steeply over one table cell). The rail's velocity
     ``(y - y_old)/dt`` enters the creepage and the contact damping, so the friction acts on the
     true wheel-rail sliding and the coupling stays implicit.
+
+    References
+    ----------
+    [R16] Johnson 1985 (Hertz normal force); [R4] Kalker 1990, [R5] Shen, Hedrick & Elkins
+    1983 (creep forces); [R1] Tokunaga, Narita & Goto 2021, §2.1 (rail-tilting flange force).
+
+    Examples
+    --------
+    The centred wheel at rest: the solved rail deflection balances the contact's outward push
+    to :data:`RAIL_TOL` newtons:
+
+    >>> from models.contact_geometry import contact_table_2d
+    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)  # a small, fast table
+    >>> tab = contact_table_2d(p)
+    >>> load = 56e3
+    >>> y0, dz0, zeta0, r_s = static_contact(p, load)
+    >>> cp = contact_arrays(p, dz0, zeta0, y0, r_s)
+    >>> st = np.zeros(N_WSTATE)
+    >>> ia, ib, fa = roll_cell(tab.a0, 0.0, tab.data.shape[0], 0.0)
+    >>> y = rail_solve(cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, 0.0, 0.0,
+    ...                0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, st)
+    >>> push = st[W_FN] * st[W_SG] - st[W_FY] * st[W_CG]
+    >>> bool(abs(p.rail_tilt_stiffness * y - push) <= RAIL_TOL), round(y / y0, 6)
+    (True, 1.0)
     """
     y = y_guess
     lo = -math.inf
@@ -556,6 +504,17 @@ def wheel_loads(st):
 
     ``L`` outward and ``Z`` upward force on the wheel in the track frame [N], ``T_x`` forward
     creep force [N], ``M_z`` spin moment about the contact normal (local frame) [N m].
+
+    Examples
+    --------
+    A normal force of 50 kN on the 1/40 tread without creep: it holds the wheel up and pushes
+    it inward (toward the track centre) by ``N sin gamma``:
+
+    >>> st = np.zeros(N_WSTATE)
+    >>> st[W_FN], st[W_SG], st[W_CG] = 5e4, math.sin(0.025), math.cos(0.025)
+    >>> lat, vert, tx, mz = wheel_loads(st)
+    >>> round(lat), round(vert), round(-lat / vert, 4)
+    (-1250, 49984, 0.025)
     """
     fn = st[W_FN]
     fy = st[W_TY]
@@ -579,6 +538,31 @@ def wheel_forces(cp, tab, e0, inv_de, a0, inv_da, s, e_w, alpha, z_o, edot_w, zd
         ``(L, Z, Tx, Mz, N, y_r, r, xi, dz)``: outward [N], upward [N] and forward [N] force on
         the wheel, spin moment [N m], normal force [N], rail deflection [m], rolling radius [m],
         contact point on the wheel [m], vertical overlap [m] (< 0: lifted).
+
+    References
+    ----------
+    [R16] Johnson 1985; [R4] Kalker 1990; [R5] Shen, Hedrick & Elkins 1983.
+
+    Examples
+    --------
+    The centred wheel at its static state carries the load it was set up for; lifted by 1 mm
+    it loses contact:
+
+    >>> from models.contact_geometry import contact_table_2d
+    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)  # a small, fast table
+    >>> tab = contact_table_2d(p)
+    >>> load = 56e3
+    >>> y0, dz0, zeta0, r_s = static_contact(p, load)
+    >>> cp = contact_arrays(p, dz0, zeta0, y0, r_s)
+    >>> def forces(z_o):
+    ...     return wheel_forces(cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, 0.0, 1.0, 0.0, 0.0,
+    ...                         z_o, 0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, 1.0 / 5e-4, 1.0 / 70.0)
+    >>> lat, vert, tx, mz, fn, y_r, r, xi, dz = forces(0.0)
+    >>> round(vert / load, 6), round(y_r / y0, 6), round(r, 3)
+    (1.0, 1.0, 0.43)
+    >>> lat, vert, tx, mz, fn, y_r, r, xi, dz = forces(1e-3)
+    >>> fn, vert, bool(dz < 0.0)
+    (0.0, 0.0, True)
     """
     st = np.zeros(N_WSTATE)
     ia, ib, fa = roll_cell(a0, inv_da, tab.shape[0], alpha)
@@ -633,13 +617,39 @@ def static_contact(p: WheelRailParams, load: float) -> tuple[float, float, float
     tuple
         ``(y_r0 [m], dz0 [m], zeta0 [m], r_s [m])``: rail deflection, vertical overlap, wheel
         rise and rolling radius at rest.
+
+    References
+    ----------
+    [R16] Johnson 1985 (Hertz approach); [R4] Kalker 1990 (the rest spin force).
+
+    Examples
+    --------
+    Under 56 kN the Hertz approach is about 72 um (docs/references.md §3.5); the rest spin
+    force pushes the rail head outward by about 10 um:
+
+    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)  # a small, fast table
+    >>> y0, dz0, zeta0, r_s = static_contact(p, 56e3)
+    >>> round(dz0 * 1e6), round(y0 * 1e6), round(r_s, 3)
+    (72, 10, 0.43)
     """
     out = _static_state(p, float(load))
     return float(out[0]), float(out[1]), float(out[2]), float(out[3])
 
 
 def static_contact_point(p: WheelRailParams, load: float) -> float:
-    """Contact point on the wheel at rest [m] (outward from the tape circle)."""
+    """Contact point on the wheel at rest [m] (outward from the tape circle).
+
+    References
+    ----------
+    [R16] Johnson 1985; [R4] Kalker 1990 (as :func:`static_contact`).
+
+    Examples
+    --------
+    On the 1/40-canted rail the centred wheel touches within a millimetre of its tape circle:
+
+    >>> abs(static_contact_point(WheelRailParams(table_step=1e-3, roll_range=0.0), 56e3)) < 1e-3
+    True
+    """
     return float(_static_state(p, float(load))[4])
 
 
@@ -654,7 +664,13 @@ def _static_state(p: WheelRailParams, load: float) -> np.ndarray:
 
 
 def level_row(a0: float, da: float, n_a: int) -> int:
-    """Row of a 2-D table at zero roll."""
+    """Row of a 2-D table at zero roll.
+
+    Examples
+    --------
+    >>> level_row(-0.07, 0.07 / 16, 33), level_row(0.0, 0.01, 1)
+    (16, 0)
+    """
     return 0 if n_a < 2 else int(round(-a0 / da))
 
 
@@ -672,6 +688,12 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
         Static rail deflection [m].
     r_s : float
         Static rolling radius [m].
+
+    Examples
+    --------
+    >>> cp = contact_arrays(WheelRailParams(), 7.2e-5, 0.0, 1e-5, 0.43)
+    >>> cp.shape == (N_CPARAMS,), float(cp[C_MU]), float(cp[C_DZ0]), float(cp[C_B0])
+    (True, 0.3, 7.2e-05, 0.7465)
     """
     cp = np.zeros(N_CPARAMS)
     cp[C_KT] = p.rail_tilt_stiffness

@@ -10,8 +10,8 @@ Profiles
   ``rail_corner_radius`` meeting vertical side faces at ``±rail_half_width`` (pre-issue-9).
   ``"jis60"``: compound head, crown arc (``rail_crown_radius``) over ``|u| <= 10 mm``, side arcs
   (``rail_side_radius``), corner arcs (``rail_corner_radius``) and vertical faces at
-  ``±rail_half_width`` (EN 13674-1 60E1 radii R300/R80/R13 as a labelled proxy for the JIS 60 kg
-  head, whose radii were not found). Either head is canted by ``atan(rail_inclination)`` toward
+  ``±rail_half_width`` (EN 13674-1 60E1 radii R300/R80/R13 [R14] as a labelled proxy for the JIS
+  60 kg head [R12], whose radii were not found). Either head is canted by ``atan(rail_inclination)`` toward
   the track centre (counterclockwise in the outward/up plane) and then placed so that its
   highest point is at ``z = 0`` and its gauge side, 14 mm below that point, is at
   ``eta = -rail_half_width``: the gauge point, and so ``flange_clearance``, stays where the
@@ -35,23 +35,30 @@ import functools
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.special import ellipk, elliprd
 
-if TYPE_CHECKING:
-    from models.contact import WheelRailParams
-
-# Table columns
-T_ZETA, T_SIN, T_COS, T_TAN, T_R, T_XI = range(6)
-N_TCOLS = 6
-T_G, T_K11, T_K22, T_K23, T_K33 = range(6, 11)
-N_TCOLS2 = 11
+from models.wheel_rail import (  # noqa: F401 - the table columns, named where tables are built
+    N_TCOLS,
+    N_TCOLS2,
+    T_COS,
+    T_G,
+    T_K11,
+    T_K22,
+    T_K23,
+    T_K33,
+    T_R,
+    T_SIN,
+    T_TAN,
+    T_XI,
+    T_ZETA,
+    WheelRailParams,
+)
 
 # jis60 head: half width of the central crown arc [m] (assumed; 60E1-like proportion, R12/R14)
 JIS60_CROWN_HALF_WIDTH = 0.010
-# Gauge point: 14 mm below the head top (EN 13848-1 / UIC gauge definition)
+# Gauge point: 14 mm below the head top (EN 13848-1 / UIC gauge definition [R31])
 GAUGE_DEPTH = 0.014
 # Depth of the side faces kept in the rail outline [m] (below it the rail is "absent", -1 m)
 RAIL_FACE_DEPTH = 0.05
@@ -152,6 +159,26 @@ def rail_geometry(p: WheelRailParams, eta: np.ndarray) -> tuple[np.ndarray, np.n
 
     Curvature ``-z''/(1 + z'^2)^1.5`` (convex crown > 0). Outside the head: height -1 m, slope
     and curvature 0.
+
+    References
+    ----------
+    [R12] JIS E 1101 60 kg rail (head width 65 mm).
+    [R14] EN 13674-1, 60E1 head radii R300, R80, R13 (a labelled proxy).
+
+    Examples
+    --------
+    On the 1/40-canted ``jis60`` head the crown (R300) holds the highest point; off the head
+    the height is -1 m:
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> p = WheelRailParams()
+    >>> eta = np.linspace(-0.03, 0.03, 6001)
+    >>> z, slope, kappa = rail_geometry(p, eta)
+    >>> i = int(np.argmax(z))
+    >>> abs(float(z[i])) < 1e-9, round(float(kappa[i]), 6), 1.0 / p.rail_crown_radius
+    (True, 3.333333, 3.3333333333333335)
+    >>> rail_geometry(p, np.array([0.1]))[0].tolist()
+    [-1.0]
     """
     eta = np.asarray(eta, dtype=np.float64)
     arcs, face, _ = _rail_outline(p)
@@ -175,7 +202,20 @@ def rail_geometry(p: WheelRailParams, eta: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def rail_support(p: WheelRailParams) -> tuple[float, float]:
-    """Lateral extent ``(eta_lo, eta_hi)`` [m] of the visible rail surface."""
+    """Lateral extent ``(eta_lo, eta_hi)`` [m] of the visible rail surface.
+
+    Examples
+    --------
+    The upright ``arc`` head spans its 65 mm width; the canted ``jis60`` head keeps its gauge
+    point, and its field face shows:
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> rail_support(WheelRailParams(rail_section="arc", rail_inclination=0.0))
+    (-0.0325, 0.0325)
+    >>> lo, hi = rail_support(WheelRailParams())
+    >>> round(float(lo), 4), round(float(hi), 4)
+    (-0.0325, 0.0337)
+    """
     return _rail_outline(p)[2]
 
 
@@ -186,6 +226,23 @@ def rail_profile(p: WheelRailParams, eta: np.ndarray) -> np.ndarray:
     radius ``rail_corner_radius`` that meet vertical side faces at ``±rail_half_width``;
     ``jis60``: crown, side and corner arcs (module docstring). Canted by ``rail_inclination``
     (module docstring). Outside the head the height is -1 m (no rail).
+
+    References
+    ----------
+    [R12] JIS E 1101 60 kg rail (head width 65 mm).
+    [R14] EN 13674-1, 60E1 head radii (a labelled proxy).
+
+    Examples
+    --------
+    The upright ``arc`` head is symmetric and 0 at its crown:
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> p = WheelRailParams(rail_section="arc", rail_inclination=0.0)
+    >>> z = rail_profile(p, np.array([0.0, -0.01, 0.01, 0.05]))
+    >>> float(z[0]), bool(z[1] == z[2]), float(z[3])
+    (0.0, True, -1.0)
+    >>> round(float(-z[1]), 7)  # crown arc R300 at 10 mm: 10^2 / (2 * 300) mm
+    0.0001667
     """
     eta = np.asarray(eta, dtype=np.float64)
     if not _legacy_rail(p):
@@ -234,6 +291,25 @@ def wheel_profile(p: WheelRailParams, xi: np.ndarray) -> np.ndarray:
     (``wheel_outer_edge < 0.5 m``): the tread (or chamfer) line meets an outer face at
     ``WHEEL_FACE_ANGLE_DEG`` at ``xi = wheel_outer_edge``, the corner rounded by
     ``WHEEL_EDGE_RADIUS``; beyond it the surface rises along the face (no material below it).
+
+    References
+    ----------
+    [R15] EN 13715 / UIC 510-2 (wheel width and tape circle, a labelled proxy for the edge).
+    [R10] Okamoto 1999 (arc treads of later Shinkansen bogies, ``tread="arc"``).
+
+    Examples
+    --------
+    The default 1/40 cone rises outward with slope ``conicity``; the flange reaches
+    ``flange_height`` below the tape-circle level:
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> p = WheelRailParams()
+    >>> w = wheel_profile(p, np.array([0.0, 0.01]))
+    >>> float(w[0]), round(float(w[1] / 0.01), 9)
+    (0.0, 0.025)
+    >>> xi = np.linspace(-0.08, 0.0, 8001)
+    >>> round(float(wheel_profile(p, xi).min()), 6)
+    -0.03
     """
     xi = np.asarray(xi, dtype=np.float64)
     lam, hf = p.conicity, p.flange_height
@@ -327,6 +403,16 @@ class ContactTable:
         Grid step [m].
     data : np.ndarray
         ``(n, 6)`` columns zeta [m], sin gamma, cos gamma, tan gamma [1], r [m], xi [m].
+
+    Examples
+    --------
+    >>> from models.wheel_rail import WheelRailParams
+    >>> t = contact_table(WheelRailParams(table_step=1e-3))
+    >>> t.data.shape, round(float(t.e[0]), 6), round(float(t.e[-1]), 6)
+    ((191, 6), -0.095, 0.095)
+    >>> i0 = int(np.argmin(np.abs(t.e)))  # centred: about r0, near the tape circle
+    >>> round(float(t.column("r")[i0]), 3), abs(float(t.column("xi")[i0])) < 1e-3
+    (0.43, True)
     """
 
     e0: float
@@ -364,6 +450,21 @@ def contact_table(p: WheelRailParams) -> ContactTable:
     its neighbours, so ``zeta`` is smooth to well below a micrometre. This is the reference
     (pre-issue-9) algorithm, kept as it was; the rail grid spans the visible rail
     (:func:`rail_support`, ``±rail_half_width`` for the upright arc rail).
+
+    Examples
+    --------
+    Centred (``e = 0``) the wheel sits on its 1/40 tread (1.43 deg, ``zeta = 0``); 10 mm
+    outward, beyond the 7.5 mm flange clearance, it touches with its 65 deg flange face; the
+    wheel rises at most by the flange height (the flange tip on the rail head):
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> t = contact_table(WheelRailParams(table_step=1e-3))
+    >>> i0 = int(np.argmin(np.abs(t.e)))
+    >>> abs(float(t.column("zeta")[i0])) < 1e-9, round(math.degrees(t.column("gamma")[i0]), 2)
+    (True, 1.43)
+    >>> i = int(np.argmin(np.abs(t.e - 0.010)))
+    >>> round(math.degrees(t.column("gamma")[i]), 1), round(float(t.column("zeta").max()), 3)
+    (65.0, 0.03)
     """
     de = p.table_step
     e = _e_grid(p)
@@ -453,6 +554,23 @@ def kalker_coefficients(a_over_b: np.ndarray, nu: float) -> tuple[np.ndarray, ..
     Quadratic (Lagrange) in ``nu`` through the three tabulated ratios, then linear in the
     table's own variable ``s`` (``a/b`` for ``a <= b``, ``2 - b/a`` beyond), held at the end
     values outside ``0.1 <= a/b <= 10`` (the patch is then clamped to the table's shape).
+
+    References
+    ----------
+    [R4] Kalker 1990, Three-Dimensional Elastic Bodies in Rolling Contact (the table).
+    [R17] Public transcription of C11, C22, C23 (cross-check).
+
+    Examples
+    --------
+    A circular patch at ``nu = 0`` has ``C11 = C22``; at the tabulated ``nu = 0.25`` the table
+    values come back exactly, and beyond ``a/b = 10`` the end column is held:
+
+    >>> c11, c22, c23, c33 = kalker_coefficients(np.array([1.0]), 0.0)
+    >>> float(c11[0]), float(c22[0])
+    (3.4, 3.4)
+    >>> c11, c22, c23, c33 = kalker_coefficients(np.array([1.0, 10.0, 20.0]), 0.25)
+    >>> [round(float(c), 6) for c in c11]
+    [4.12, 11.7, 11.7]
     """
     g = np.asarray(a_over_b, dtype=np.float64)
     s = np.where(g <= 1.0, g, 2.0 - 1.0 / np.maximum(g, 1e-300))
@@ -530,6 +648,28 @@ def hertz_constants(kx: np.ndarray, ky: np.ndarray, young: float, nu: float,
     ``major^3 = 3 N D/(2 pi E* A)``, ``delta = 3 N K/(2 pi major E*)``,
     ``E* = E/(2(1 - nu^2))`` (Johnson, Contact Mechanics §3.4 / §4.2 [R16]). The major axis lies
     along the smaller curvature.
+
+    References
+    ----------
+    [R16] Johnson 1985, Contact Mechanics, §3.4, §4.2.
+
+    Examples
+    --------
+    Equal curvatures ``1/R`` (a sphere of radius R on a plane) give a circle with the sphere
+    formula ``a = (3 N R / (4 E*))^(1/3)``:
+
+    >>> young, nu, r = 2.1e11, 0.28, 0.43
+    >>> g, a1, b1 = hertz_constants(np.array([1.0 / r]), np.array([1.0 / r]), young, nu)
+    >>> estar = young / (2.0 * (1.0 - nu**2))
+    >>> a = (3.0 * r / (4.0 * estar)) ** (1.0 / 3.0)
+    >>> bool(np.isclose(a1[0], a, rtol=1e-9)), bool(np.isclose(b1[0], a, rtol=1e-9))
+    (True, True)
+
+    The 0.43 m wheel on the 0.3 m crown: G ~ 5e-8 m N^-2/3, an approach of ~70 um at 56 kN:
+
+    >>> g, a1, b1 = hertz_constants(np.array([1.0 / 0.43]), np.array([1.0 / 0.3]), young, nu)
+    >>> f"{g[0]:.2e}", round(float(g[0]) * 56e3 ** (2.0 / 3.0) * 1e6)
+    ('4.93e-08', 72)
     """
     kx = np.asarray(kx, dtype=np.float64)
     ky = np.asarray(ky, dtype=np.float64)
@@ -551,6 +691,20 @@ def ky_floor(kx: np.ndarray) -> np.ndarray:
     Conformal contacts (throat against gauge corner, worn-like tread on the crown) can give a
     tiny or (smeared at a profile joint) negative relative lateral curvature; it is raised to
     this floor so that the patch stays inside Kalker's table (lateral axis <= 10 rolling axes).
+
+    References
+    ----------
+    [R4] Kalker 1990 (table range 0.1 <= a/b <= 10).
+    [R16] Johnson 1985 (Hertz ellipse).
+
+    Examples
+    --------
+    At the floor the Hertz ellipse has exactly ``a/b = 0.1``:
+
+    >>> kx = np.array([2.0])
+    >>> g, a1, b1 = hertz_constants(kx, ky_floor(kx), 2.1e11, 0.28)
+    >>> round(float(a1[0] / b1[0]), 6)
+    0.1
     """
     m = 1.0 - 0.1**2
     k, d = _kd(np.array(m))
@@ -581,6 +735,15 @@ class ContactTable2D:
     stats : tuple
         ``(n_ky_floor, n_kalker_clamped, build_s)``: rows whose lateral curvature was raised to
         :func:`ky_floor`, rows whose axis ratio left Kalker's table, build time [s].
+
+    Examples
+    --------
+    >>> from models.wheel_rail import WheelRailParams
+    >>> t = contact_table_2d(WheelRailParams(table_step=1e-3, roll_range=0.02, roll_step=0.01))
+    >>> t.data.shape, [round(float(a), 6) for a in t.alpha]
+    ((5, 191, 11), [-0.02, -0.01, 0.0, 0.01, 0.02])
+    >>> t.slice(2).data.shape, t.column("G", 2).shape
+    ((191, 6), (191,))
     """
 
     e0: float
@@ -677,6 +840,30 @@ def contact_table_2d(p: WheelRailParams) -> ContactTable2D:
     curvatures ``k_x = cos(atan w')/r``, ``k_y = kappa_rail + kappa_wheel`` (floored by
     :func:`ky_floor`); ``"constant"``: ``hertz_g`` and ``creep_f11, creep_f22`` scaled to
     ``N^(2/3)`` at ``creep_ref_load``, no spin.
+
+    References
+    ----------
+    [R16] Johnson 1985 (Hertz constants per contact point).
+    [R4] Kalker 1990 (creep coefficients per contact point).
+
+    Examples
+    --------
+    A single-roll table (``roll_range = 0``) on a 1 mm offset grid (the defaults, 33 rolls on
+    0.1 mm, take a few seconds). The level row equals the 1-D table, and on the tread the Hertz
+    constant is that of the 0.43 m wheel on the 0.3 m crown:
+
+    >>> from models.wheel_rail import WheelRailParams
+    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)
+    >>> t = contact_table_2d(p)
+    >>> t.data.shape, t.alpha.tolist()
+    ((1, 191, 11), [0.0])
+    >>> bool(np.allclose(t.slice(0).data, contact_table(p).data, atol=1e-9))
+    True
+    >>> i0 = int(np.argmin(np.abs(t.e)))
+    >>> f"{t.column('G', 0)[i0]:.2e}"
+    '4.93e-08'
+    >>> contact_table_2d(p) is t  # cached per parameter set
+    True
     """
     t0 = time.perf_counter()
     e = _e_grid(p)

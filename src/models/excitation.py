@@ -1,6 +1,6 @@
 """Input motions generated in code: tapered sine waves and synthetic design-type waves.
 
-Sine waves (paper §2, Fig. 4)
+Sine waves (paper [R1] §2, Fig. 4)
     A sine of frequency ``f`` whose amplitude ramps up over ``front_cycles`` buffer cycles, stays
     at full amplitude for ``main_cycles`` and ramps down over ``rear_cycles``, with quiet time
     before (``lead``) and after (``tail``). The paper shows sine inputs "with front and rear
@@ -13,7 +13,7 @@ Sine waves (paper §2, Fig. 4)
 
 Synthetic design-type waves — APPROXIMATE and SYNTHETIC, never official design waves
     The paper uses the 6 L2 design waves of the Japanese railway seismic design standard
-    (RTRI, Design Standards for Railway Structures and Commentary (Seismic Design), 2012:
+    (RTRI, Design Standards for Railway Structures and Commentary (Seismic Design), 2012 [R26]:
     spectrum I = inter-plate/subduction type, spectrum II = inland near-field type, for several
     ground classes). Those waves and their spectra are not public in numeric form, so
     :data:`L2_SPECTRA` defines *approximate* target spectra with the general shape shown in the
@@ -21,7 +21,7 @@ Synthetic design-type waves — APPROXIMATE and SYNTHETIC, never official design
     constant-displacement (1/T²) branch, corner periods lengthening and the plateau lowering on
     softer ground — with numbers chosen by us. :func:`synthetic_wave` generates a seeded wave
     matched to one of them: random phases, a Jennings-type envelope (Jennings, Housner & Tsai
-    1968: quadratic build-up, plateau, exponential decay), iterative frequency-domain spectral
+    1968 [R22]: quadratic build-up, plateau, exponential decay), iterative frequency-domain spectral
     matching (SIMQKE-style on the stationary amplitudes, then on the enveloped wave itself), and
     a baseline correction (end tapers, a 0.05–0.1 Hz cosine high-pass and two envelope-shaped
     correction terms that make the final ground velocity and displacement zero).
@@ -91,6 +91,21 @@ class SineWaveParams(Validated):
         Quiet time before the wave [s].
     tail : float
         Quiet time after the wave [s].
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §3.1 and Fig. 4 (sine inputs with buffer waves).
+
+    Examples
+    --------
+    >>> p = SineWaveParams(frequency=1.0, amplitude=3.0)
+    >>> p.period, p.wave_duration, p.duration  # 3 + 5 + 3 cycles, 2 s tail
+    (1.0, 11.0, 13.0)
+    >>> try:
+    ...     SineWaveParams(frequency=20.0, dt=0.01)
+    ... except ParameterError as exc:
+    ...     print(exc)
+    wave.dt=0.01: gives 5 samples per cycle at 20 Hz; need >= 10 (dt <= 0.005 s)
     """
 
     _prefix = "wave."
@@ -173,6 +188,21 @@ def sine_wave(params: SineWaveParams) -> tuple[np.ndarray, np.ndarray]:
         Sample times [s], ``t[0] = 0``, step ``params.dt``.
     acc : np.ndarray
         Ground acceleration [m/s²].
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 4 (sine with front and rear buffer waves).
+
+    Examples
+    --------
+    The wave starts and ends at rest, peaks at the amplitude, and (linear taper over whole
+    cycles) leaves no final ground velocity:
+
+    >>> t, acc = sine_wave(SineWaveParams(frequency=1.0, amplitude=3.0))
+    >>> t.size, float(t[-1]), round(float(np.abs(acc).max()), 6)
+    (2601, 13.0, 3.0)
+    >>> float(acc[0]), float(acc[-1]), abs(float(np.trapezoid(acc, t))) < 1e-9
+    (0.0, 0.0, True)
     """
     p = params
     n = int(math.floor(p.duration / p.dt + 1e-9)) + 1
@@ -204,13 +234,25 @@ def main_phase_window(params: SineWaveParams) -> tuple[float, float]:
     t_start, t_end : float
         Start and end of the main (full-amplitude) part [s], on the time axis of
         :func:`sine_wave`.
+
+    Examples
+    --------
+    >>> main_phase_window(SineWaveParams(frequency=2.0, lead=1.0))  # 3 buffer + 5 main cycles
+    (2.5, 5.0)
     """
     t0 = params.lead + params.front_cycles / params.frequency
     return t0, t0 + params.main_cycles / params.frequency
 
 
 def sine_record(params: SineWaveParams, name: str = "sine") -> Record:
-    """The sine wave of ``params`` as a :class:`~models.records.Record` (``synthetic=True``)."""
+    """The sine wave of ``params`` as a :class:`~models.records.Record` (``synthetic=True``).
+
+    Examples
+    --------
+    >>> r = sine_record(SineWaveParams(frequency=1.0, amplitude=3.0))
+    >>> r.name, r.synthetic, round(r.pga, 6), r.meta["main_window_s"]
+    ('sine', True, 3.0, (3.0, 8.0))
+    """
     _, acc = sine_wave(params)
     t0, t1 = main_phase_window(params)
     meta = {
@@ -254,6 +296,18 @@ class SpectrumShape:
         Start of the constant-displacement (1/T²) branch [s].
     plateau_ratio : float
         Plateau over zero-period acceleration [1].
+
+    References
+    ----------
+    [R26] RTRI 2012 (the general shape of the L2 spectra; the numbers are ours).
+
+    Examples
+    --------
+    Ramp from the PGA, plateau, then the 1/T and 1/T^2 branches:
+
+    >>> s = SpectrumShape(sa_plateau=10.0, tb=0.1, tc=0.5, td=2.0)
+    >>> s.pga, s.sa(np.array([0.0, 0.3, 1.0, 4.0])).tolist()
+    (4.0, [4.0, 10.0, 5.0, 0.625])
     """
 
     sa_plateau: float
@@ -334,6 +388,20 @@ def target_spectrum(spectrum: str, ground: str, periods: np.ndarray) -> np.ndarr
     -------
     np.ndarray
         Target absolute spectral acceleration [m/s²].
+
+    References
+    ----------
+    [R26] RTRI 2012, Design Standards for Railway Structures (Seismic Design): the shapes only;
+    the numbers of :data:`L2_SPECTRA` are ours.
+
+    Examples
+    --------
+    Spectrum II (inland near-field) has the higher plateau, spectrum I the longer corners:
+
+    >>> target_spectrum("II", "G1", np.array([0.2, 0.7])).tolist()
+    [18.0, 9.0]
+    >>> float(target_spectrum("I", "G1", np.array([0.2]))[0])
+    11.0
     """
     return _shape(spectrum, ground).sa(periods)
 
@@ -369,6 +437,16 @@ def jennings_envelope(
     -------
     np.ndarray
         Envelope [1].
+
+    References
+    ----------
+    [R22] Jennings, Housner & Tsai 1968.
+
+    Examples
+    --------
+    >>> env = jennings_envelope(np.array([0.0, 1.0, 2.0, 10.0, 30.0]), 2.0, 10.0, 30.0)
+    >>> [round(float(e), 6) for e in env]
+    [0.0, 0.25, 1.0, 1.0, 0.05]
     """
     t = np.asarray(t, dtype=np.float64)
     c = -math.log(floor) / (t_end - t_strong_end)
@@ -443,6 +521,25 @@ def synthetic_wave(spectrum: str, ground: str, seed: int = 0, dt: float = 0.01) 
     ------
     ParameterError
         Unknown spectrum or ground class, or ``dt`` out of range.
+
+    References
+    ----------
+    [R26] RTRI 2012 (the L2 design waves this approximates, SYNTHETIC).
+    [R22] Jennings, Housner & Tsai 1968 (envelope).
+    [R21] Nigam & Jennings 1969 (response spectra of the matching).
+
+    Examples
+    --------
+    A 30 s spectrum-II wave: matched within the tolerance over :data:`MATCH_BAND`, ending at
+    rest, and the same seed gives the same wave:
+
+    >>> w = synthetic_wave("II", "G1", seed=0, dt=0.02)
+    >>> w.name, w.synthetic, w.duration, w.meta["match_error"] <= MATCH_TOLERANCE
+    ('synthetic-L2-spII-G1', True, 30.0, True)
+    >>> abs(float(np.sum(w.acc)) * w.dt) < 1e-9  # final ground velocity
+    True
+    >>> bool(np.array_equal(synthetic_wave("II", "G1", seed=0, dt=0.02).acc, w.acc))
+    True
     """
     shape = _shape(spectrum, ground)
     if not (0.0 < dt <= 0.02):

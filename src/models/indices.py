@@ -1,8 +1,8 @@
-"""Structure-top response indices: response spectra, SI value, fs, T'eq (paper §3, DESIGN §6).
+"""Structure-top response indices: response spectra, SI value, fs, T'eq (paper [R1] §3).
 
 The elastic response spectra come from one Numba kernel that integrates a damped SDOF oscillator
 ``u'' + 2 h w u' + w^2 u = -a_g(t)`` with the exact recurrence for a base acceleration that is
-linear between samples (Nigam & Jennings 1969, "Calculation of response spectra from
+linear between samples (Nigam & Jennings 1969 [R21], "Calculation of response spectra from
 strong-motion earthquake records", BSSA 59(2), 909-922). The recurrence is exact for
 piecewise-linear input at any ``w dt``, so it is unconditionally stable and needs no sub-stepping
 for very short periods; its coefficients are evaluated with a Taylor series when ``w dt`` is
@@ -217,6 +217,23 @@ def response_spectrum(
         Peak relative velocity [m/s].
     sa : np.ndarray
         Peak absolute acceleration [m/s^2].
+
+    References
+    ----------
+    [R21] Nigam & Jennings 1969, BSSA 59(2), 909-922.
+
+    Examples
+    --------
+    Thirty cycles of a 1.5 Hz sine of 1 m/s^2: the rigid oscillator (T = 0) gives the PGA, the
+    resonant one (5 % damping) nearly its steady amplification ``1/(2 h) = 10``:
+
+    >>> dt = 0.01
+    >>> acc = np.sin(2.0 * np.pi * 1.5 * np.arange(0.0, 20.0, dt))
+    >>> sd, sv, sa = response_spectrum(acc, dt, np.array([0.0, 1.0 / 1.5]), damping=0.05)
+    >>> round(float(sa[0]), 6), round(float(sa[1]), 1)
+    (1.0, 10.0)
+    >>> float(sd[0]), float(sv[0])
+    (0.0, 0.0)
     """
     a = _as_record(acc, dt)
     t = np.ascontiguousarray(np.atleast_1d(periods), dtype=np.float64)
@@ -257,6 +274,21 @@ def sdof_response(
         Relative velocity [m/s].
     a_abs : np.ndarray
         Absolute acceleration [m/s^2].
+
+    References
+    ----------
+    [R21] Nigam & Jennings 1969.
+
+    Examples
+    --------
+    The peak of the history is the spectral displacement at that period:
+
+    >>> dt = 0.01
+    >>> acc = np.sin(2.0 * np.pi * 1.5 * np.arange(0.0, 20.0, dt))
+    >>> u, v, a_abs = sdof_response(acc, dt, 1.0 / 1.5)
+    >>> sd = response_spectrum(acc, dt, np.array([1.0 / 1.5]))[0]
+    >>> u.shape, bool(np.isclose(np.max(np.abs(u)), sd[0], rtol=1e-12))
+    ((2000,), True)
     """
     a = _as_record(acc, dt)
     if not (math.isfinite(period) and period > 0.0):
@@ -286,6 +318,12 @@ def pseudo_spectra(sd: np.ndarray, periods: np.ndarray) -> tuple[np.ndarray, np.
         Pseudo-velocity ``w * sd`` [m/s].
     psa : np.ndarray
         Pseudo-acceleration ``w^2 * sd`` [m/s^2].
+
+    Examples
+    --------
+    >>> psv, psa = pseudo_spectra(np.array([0.01]), np.array([2.0 * np.pi]))  # w = 1 rad/s
+    >>> float(psv[0]), float(psa[0])
+    (0.01, 0.01)
     """
     w = 2.0 * np.pi / np.asarray(periods, dtype=np.float64)
     sd = np.asarray(sd, dtype=np.float64)
@@ -333,6 +371,22 @@ def si_value(
     -------
     float
         SI value [m/s].
+
+    References
+    ----------
+    [R23] Katayama et al. 1988 (the Japanese SI value).
+    [R24] Housner 1952 (spectrum intensity, ``velocity='pseudo'``).
+    [R1] Tokunaga, Narita & Goto 2021, §3 (SI of the structure-top acceleration).
+
+    Examples
+    --------
+    SI is linear in the record: twice the acceleration, twice the SI.
+
+    >>> dt = 0.01
+    >>> acc = np.sin(2.0 * np.pi * 1.5 * np.arange(0.0, 20.0, dt))
+    >>> si = si_value(acc, dt)
+    >>> round(si, 3), round(si_value(2.0 * acc, dt) / si, 9)
+    (0.173, 2.0)
     """
     if velocity not in ("relative", "pseudo"):
         raise ValueError(f"velocity={velocity!r}; valid values are 'relative' and 'pseudo'")
@@ -400,6 +454,19 @@ def dominant_frequency(
     -------
     float
         Dominant frequency [Hz]; NaN for an all-zero record.
+
+    References
+    ----------
+    [R25] Ohsaki (Parzen-window convention of Japanese strong-motion practice).
+
+    Examples
+    --------
+    >>> dt = 0.01
+    >>> acc = np.sin(2.0 * np.pi * 1.5 * np.arange(0.0, 20.0, dt))
+    >>> round(dominant_frequency(acc, dt), 2)
+    1.5
+    >>> dominant_frequency(np.zeros(100), dt)
+    nan
     """
     a = _as_record(acc, dt)
     a = a - a.mean()
@@ -427,7 +494,19 @@ def dominant_frequency(
 
 @dataclass(frozen=True)
 class Indices:
-    """Structure-top response indices of one run (paper §3, Fig. 6; DESIGN §6)."""
+    """Structure-top response indices of one run (paper [R1] §3, Fig. 6).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §3, Fig. 6 (PSA, PSV, PSD, SI, fs, T'eq).
+
+    Examples
+    --------
+    >>> list(Indices().as_dict())
+    ['psa', 'psa_rel', 'psv', 'psd', 'si', 'fs', 'teq_prime', 'residual']
+    >>> Indices.units()["psa"], Indices.units()["teq_prime"]
+    ('m/s^2', 's')
+    """
 
     psa: float = quantity(float("nan"), "m/s^2", doc="peak absolute top acceleration")
     psa_rel: float = quantity(float("nan"), "m/s^2", doc="peak top acceleration relative to base")
@@ -490,6 +569,21 @@ def structure_indices(
     Returns
     -------
     Indices
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §3 and the text after Eq. (2) (T'eq from the peaks).
+
+    Examples
+    --------
+    A 1.5 Hz top motion with PSA 1 m/s^2 and PSD 0.1 m: ``T'eq = 2 pi sqrt(0.1 / 1)``:
+
+    >>> dt = 0.01
+    >>> t = np.arange(0.0, 20.0, dt)
+    >>> acc = np.sin(2.0 * np.pi * 1.5 * t)
+    >>> ind = structure_indices(dt, acc, acc, np.zeros_like(t), 0.1 * acc)
+    >>> round(ind.psa, 6), round(ind.psd, 6), round(ind.teq_prime, 4), round(ind.fs, 2)
+    (1.0, 0.1, 1.9869, 1.5)
     """
     if si_from not in ("abs", "rel"):
         raise ValueError(f"si_from={si_from!r}; valid values are 'abs' and 'rel'")

@@ -1,4 +1,4 @@
-"""Structures of a line section (paper §2.2, Fig. 5; §4.2, Fig. 11) and their responses.
+"""Structures of a line section (paper [R1] §2.2, Fig. 5; §4.2, Fig. 11) and their responses.
 
 A line section is a chain of structures along the track, each shaken at its base by the ground
 motion of its ground type (all scaled by one common amplitude factor):
@@ -13,7 +13,7 @@ motion of its ground type (all scaled by one common amplitude factor):
   sqrt(3) feq; a different far-end frequency ``feq_end`` makes the block rotate;
 * **embankment**: moves with the ground (no relative displacement).
 
-Every spring has the trilinear skeleton and Takeda-type hysteresis of :mod:`models.structure`
+Every spring has the trilinear skeleton and Takeda-type hysteresis [R20] of :mod:`models.structure`
 (the kernels :func:`~models.structure.structure_step` and :func:`~models.structure.hysteresis_force`
 are called, not copied); superstructure mass 36 t/m (structure/vehicle about 20); 5 % modal
 damping: piers as in :mod:`models.structure` (viscous, for the initial stiffness), frames with a
@@ -95,6 +95,18 @@ class LineStructure(Validated):
         Length of the joint span after this structure [m] (0 only for the last structure).
     feq_end : float or None
         Rigid frame: yield natural frequency of the spring at its far end [Hz] (None = feq).
+
+    Examples
+    --------
+    >>> s = LineStructure(id="G1", type="girder", start=0.0, length=60.0, khy=0.3, feq=2.0,
+    ...                   span=20.0, joint=5.0)
+    >>> s.end, s.n_spans, s.teq
+    (60.0, 3, 0.5)
+    >>> try:
+    ...     LineStructure(id="G2", type="girder", length=50.0, khy=0.3, feq=2.0, span=20.0)
+    ... except ValueError as exc:
+    ...     print(exc)
+    span=20.0: length=50.0 m must be a whole number of spans [m]
     """
 
     _prefix = ""
@@ -181,6 +193,17 @@ class LineParams(Validated):
         [1]; the step also never exceeds the input sampling step. 50 keeps the peak responses
         within 0.5 % of a 400-step reference (tests/models/test_line_structures.py) at a quarter of the
         cost of the single-structure default (T/200, <= 2 ms).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2 (36 t/m, 5 % damping), Fig. 2, Fig. 3.
+    [R20] Takeda, Sozen & Nielsen 1970 (unloading exponent).
+
+    Examples
+    --------
+    >>> lp = LineParams()
+    >>> lp.mass_per_length, lp.damping_ratio, round(lp.beta, 2)
+    (36000.0, 0.05, 3.29)
     """
 
     _prefix = "line."
@@ -193,7 +216,7 @@ class LineParams(Validated):
     second_slope_ratio: float = quantity(0.1, "1", 0.0, 1.0, lo_open=True, doc="K2/K1",
                                          source="Tokunaga et al. 2021 Fig. 2")
     unloading_exponent: float = quantity(0.4, "1", 0.0, 1.0, doc="Takeda unloading exponent",
-                                         source="DESIGN §5")
+                                         source="Takeda et al. 1970 [R20]")
     foundation_modulus: float = quantity(4.8e8, "N/m^2", 0.0, None, lo_open=True,
                                          doc="rail support modulus", source="paper Fig. 3")
     rail_bending_stiffness: float = quantity(1.02e6, "N*m^2", 0.0, None, lo_open=True,
@@ -222,6 +245,19 @@ def frame_matrices(mass: float, k_a: float, k_b: float, damping_ratio: float
 
     DOFs are the end displacements (u_a, u_b) of a uniform rigid bar of total mass ``mass``
     on end springs ``k_a``, ``k_b`` [N/m] (initial stiffnesses).
+
+    Examples
+    --------
+    Each end spring tuned to 1 Hz for half the block: translation at 1 Hz, rotation at
+    sqrt(3) Hz, and 5 % damping in both modes:
+
+    >>> mass = 36e3 * 24.0
+    >>> k = 0.5 * mass * (2.0 * math.pi) ** 2
+    >>> m, c, f = frame_matrices(mass, k, k, 0.05)
+    >>> [round(float(x), 6) for x in f], round(float(f[1] / f[0]) ** 2, 9)
+    ([1.0, 1.732051], 3.0)
+    >>> bool(np.allclose(m, mass / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]]))), bool(np.allclose(c, c.T))
+    (True, True)
     """
     m = mass / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
     k = np.diag([float(k_a), float(k_b)])
@@ -258,6 +294,23 @@ class LineModel:
         FIXED (embankment), PIER, FRAME_A, FRAME_B.
     node_ground : np.ndarray
         Index into :data:`GROUND_TYPES` of each node's ground.
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2, Fig. 5 (structures of a line section).
+
+    Examples
+    --------
+    An embankment, a 24 m rigid-frame viaduct and an embankment, joined by 10 m joint spans:
+
+    >>> line = [LineStructure(id="E1", type="embankment", start=0.0, length=10.0, height=0.0,
+    ...                       joint=10.0),
+    ...         LineStructure(id="F1", type="rigid_frame", start=20.0, length=24.0, khy=0.3,
+    ...                       feq=1.0, joint=10.0),
+    ...         LineStructure(id="E2", type="embankment", start=54.0, length=10.0, height=0.0)]
+    >>> model = LineModel(line)
+    >>> model.n_nodes, model.node_x.tolist(), model.nodes_of(1).tolist()
+    (6, [0.0, 10.0, 20.0, 44.0, 54.0, 64.0], [2, 3])
     """
 
     def __init__(self, structures, params: LineParams | None = None) -> None:
@@ -364,6 +417,19 @@ class LineResponse:
         shape (n_nodes, n_t).
     acc_abs : np.ndarray
         Absolute node acceleration [m/s^2], shape (n_nodes, n_t).
+
+    Examples
+    --------
+    >>> line = [LineStructure(id="E1", type="embankment", start=0.0, length=10.0, height=0.0,
+    ...                       joint=10.0),
+    ...         LineStructure(id="F1", type="rigid_frame", start=20.0, length=24.0, khy=0.3,
+    ...                       feq=1.0, joint=10.0),
+    ...         LineStructure(id="E2", type="embankment", start=54.0, length=10.0, height=0.0)]
+    >>> model = LineModel(line)
+    >>> ag = np.zeros((len(GROUND_TYPES), 101))
+    >>> r = respond_line(model, ag, 0.01)
+    >>> r.disp.shape, float(np.abs(r.theta(model)).max())  # no shaking: no rotation
+    ((6, 101), 0.0)
     """
 
     dt: float
@@ -498,6 +564,33 @@ def respond_line(model: LineModel, ground_acc: np.ndarray, dt: float, scale: flo
     Returns
     -------
     LineResponse
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2, §4.2.
+    [R20] Takeda, Sozen & Nielsen 1970 (hysteresis of every spring).
+
+    Examples
+    --------
+    One second of a 0.5 m/s^2 ground acceleration step: the embankments stay with the ground,
+    the frame with alike ends translates without rotating, and the track support turns at the
+    four deck ends by angles that cancel:
+
+    >>> line = [LineStructure(id="E1", type="embankment", start=0.0, length=10.0, height=0.0,
+    ...                       joint=10.0),
+    ...         LineStructure(id="F1", type="rigid_frame", start=20.0, length=24.0, khy=0.3,
+    ...                       feq=1.0, joint=10.0),
+    ...         LineStructure(id="E2", type="embankment", start=54.0, length=10.0, height=0.0)]
+    >>> model = LineModel(line)
+    >>> ag = np.zeros((len(GROUND_TYPES), 101))
+    >>> ag[:, 1:] = 1.0
+    >>> r = respond_line(model, ag, 0.01, scale=0.5)
+    >>> u = r.disp[:, -1]
+    >>> float(u[0]), float(u[5]), bool(u[2] == u[3]), bool(u[2] < 0.0)
+    (0.0, 0.0, True, True)
+    >>> theta = r.theta(model)[:, -1]
+    >>> bool(theta[1] < 0.0 < theta[2]), abs(float(theta.sum())) < 1e-15
+    (True, True)
     """
     ag = np.ascontiguousarray(ground_acc, dtype=np.float64)
     if ag.ndim != 2 or ag.shape[0] != len(GROUND_TYPES) or ag.shape[1] < 2:

@@ -4,7 +4,7 @@ Each value lives in exactly one place, with its source next to it (the PyBaMM wa
 set is data with citations, not a config file that repeats the code):
 
 * **Vehicle A** and the **default contact** are the defaults of
-  :class:`models.vehicle.VehicleParams` and :class:`models.contact.WheelRailParams`; every
+  :class:`models.vehicle.VehicleParams` and :class:`models.wheel_rail.WheelRailParams`; every
   field's ``source`` metadata cites where its value comes from
   (``VehicleParams.describe()`` lists them).
 * **Vehicles B and C** are declared below as the fields in which they differ from A, each with
@@ -15,7 +15,7 @@ The config layer (:mod:`sweep.config`) registers every set here as a Hydra confi
 lists every number. A user's own car is a YAML file ``conf/vehicle/<name>.yaml`` holding the
 fields that differ from A (the schema fills in the rest), or a :class:`ParameterSet` here.
 
-Sources: every source string cites the reference ids [R1]...[R13] of ``docs/references.md``,
+Sources: every source string cites the reference ids [R1]...[R19] of ``docs/references.md``,
 which lists each value of A, B, C and the contact with its source, or labels it assumed and gives
 the range published for comparable cars (Tokunaga et al. 2021 [R1] gives only the car length
 25 m, bogie centres 15 m, axles 2.5 m and 46 t for A and B, 49 t for C). Bogie types (A: bolster
@@ -29,8 +29,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from models.contact import WheelRailParams
 from models.vehicle import VehicleParams
+from models.wheel_rail import WheelRailParams
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,14 @@ class ParameterSet:
     changes : dict
         Field -> (value in the field's unit, source) for every field that differs from the
         schema defaults.
+
+    Examples
+    --------
+    >>> b = VEHICLES["B"]
+    >>> b.params().body_mass, b.sources()["body_mass"][:4], b.sources()["bogie_half_distance"]
+    (32400.0, '[R1]', '[R1] Tokunaga et al. 2021 §2.3 (15 m)')
+    >>> b.params(body_mass=33e3).body_mass  # overrides win
+    33000.0
     """
 
     name: str
@@ -143,14 +151,37 @@ SETS: dict[str, dict[str, ParameterSet]] = {"vehicle": VEHICLES, "contact": CONT
 
 
 def vehicle(name: str = "A", **overrides: Any) -> VehicleParams:
-    """Vehicle ``name`` (A, B, C) as frozen parameters, with optional field overrides."""
+    """Vehicle ``name`` (A, B, C) as frozen parameters, with optional field overrides.
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Table 1 (cars A, B, C: 46, 46 and 49 t).
+
+    Examples
+    --------
+    >>> [vehicle(n).total_mass for n in ("A", "B", "C")]
+    [46000.0, 46000.0, 49000.0]
+    >>> vehicle("A") == vehicle()
+    True
+    """
     if name not in VEHICLES:
         raise KeyError(f"unknown vehicle {name!r}; valid vehicles are {', '.join(VEHICLES)}")
     return VEHICLES[name].params(**overrides)
 
 
 def contact(name: str = "default", **overrides: Any) -> WheelRailParams:
-    """Contact set ``name`` as frozen parameters, with optional field overrides."""
+    """Contact set ``name`` as frozen parameters, with optional field overrides.
+
+    Examples
+    --------
+    >>> contact().mu, contact(mu=0.4).mu
+    (0.3, 0.4)
+    >>> try:
+    ...     contact("wet")
+    ... except KeyError as exc:
+    ...     print(exc.args[0])
+    unknown contact set 'wet'; valid sets are default
+    """
     if name not in CONTACTS:
         raise KeyError(f"unknown contact set {name!r}; valid sets are {', '.join(CONTACTS)}")
     return CONTACTS[name].params(**overrides)

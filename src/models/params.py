@@ -16,7 +16,17 @@ from typing import Any
 
 
 class ParameterError(ValueError):
-    """A parameter is outside its valid range; the message is a single line."""
+    """A parameter is outside its valid range; the message is a single line.
+
+    Examples
+    --------
+    >>> from models.structure import StructureParams
+    >>> try:
+    ...     StructureParams(feq=-1.0)
+    ... except ParameterError as exc:
+    ...     print(exc)
+    structure.feq=-1.0 Hz is out of range; valid range is (0, 20] Hz
+    """
 
 
 def quantity(
@@ -45,7 +55,20 @@ def quantity(
     doc
         One-line description.
     source
-        Where the default comes from (a citation, or ``"calibrated"``/``"assumed"``).
+        Where the default comes from: a citation (a reference id ``[Rn]`` of
+        ``docs/references.bib``) or a label (``"assumed"``, ``"derived: ..."``,
+        ``"numerical choice"``, ``"calibrated"``); ``tests/test_references.py`` checks it.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Spring(Validated):
+    ...     k: float = quantity(1e6, "N/m", 0.0, None, lo_open=True, doc="stiffness",
+    ...                         source="assumed")
+    >>> meta = dataclasses.fields(Spring)[0].metadata
+    >>> meta["unit"], meta["source"], range_text(meta)
+    ('N/m', 'assumed', '(0, inf) N/m')
     """
     meta = {
         "unit": unit,
@@ -62,7 +85,15 @@ def quantity(
 
 
 def range_text(meta: dict) -> str:
-    """Human text for a field's valid range, e.g. ``(0, 50] Hz``."""
+    """Human text for a field's valid range, e.g. ``(0, 50] Hz``.
+
+    Examples
+    --------
+    >>> range_text({"unit": "Hz", "lo": 0.0, "hi": 50.0, "lo_open": True})
+    '(0, 50] Hz'
+    >>> range_text({"unit": "m"})
+    '(-inf, inf) m'
+    """
     lo, hi = meta.get("lo"), meta.get("hi")
     left = "(" if (lo is None or meta.get("lo_open")) else "["
     right = ")" if (hi is None or meta.get("hi_open")) else "]"
@@ -72,7 +103,18 @@ def range_text(meta: dict) -> str:
 
 
 def check_value(name: str, value: Any, meta: dict, prefix: str = "") -> None:
-    """Raise :class:`ParameterError` unless ``value`` is a finite number inside ``meta``'s range."""
+    """Raise :class:`ParameterError` unless ``value`` is a finite number inside ``meta``'s range.
+
+    Examples
+    --------
+    >>> meta = {"unit": "1", "lo": 0.0, "hi": 1.0}
+    >>> check_value("mu", 0.3, meta, "contact.")  # inside: returns None
+    >>> try:
+    ...     check_value("mu", float("nan"), meta, "contact.")
+    ... except ParameterError as exc:
+    ...     print(exc)
+    contact.mu=nan 1 is out of range; valid range is [0, 1] 1
+    """
     key = f"{prefix}{name}"
     unit = meta.get("unit", "")
     try:
@@ -96,6 +138,23 @@ class Validated:
 
     Subclasses may override :meth:`_check` for cross-field rules (call ``super()._check()``).
     The class attribute ``_prefix`` names the config group in error messages (``structure.``).
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Damper(Validated):
+    ...     _prefix = "damper."
+    ...     c: float = quantity(1e4, "N*s/m", 0.0, 1e7, doc="damping", source="assumed")
+    >>> Damper().c
+    10000.0
+    >>> try:
+    ...     Damper(c=-1.0)
+    ... except ParameterError as exc:
+    ...     print(exc)
+    damper.c=-1.0 N*s/m is out of range; valid range is [0, 1e+07] N*s/m
+    >>> [row["name"] for row in Damper.describe()]
+    ['c']
     """
 
     _prefix: str = ""

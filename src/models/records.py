@@ -6,7 +6,7 @@ input raises :class:`RecordError` with a one-line message naming the file, the l
 relevant, what was expected and what was found.
 
 Unit conversion uses :data:`UNITS_TO_SI` (1 gal = 0.01 m/s², 1 g = 9.80665 m/s², the standard
-gravity of the CGPM 1901 definition used by PEER and NIED).
+gravity of the CGPM 1901 definition used by PEER and NIED; [R28]).
 """
 
 from __future__ import annotations
@@ -53,7 +53,16 @@ _KNET_PGA_ATOL_GAL = 0.01
 
 
 class RecordError(ValueError):
-    """A record file is missing or malformed; the message is a single line naming the file."""
+    """A record file is missing or malformed; the message is a single line naming the file.
+
+    Examples
+    --------
+    >>> try:
+    ...     read_text("no-such-file.txt")
+    ... except RecordError as exc:
+    ...     print(exc)
+    no-such-file.txt: file not found
+    """
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +84,14 @@ class Record:
         True for generated waves (sine, synthetic design-type waves); never an observed record.
     meta : dict
         Free-form metadata: station, component, original units, header PGA, seed, ...
+
+    Examples
+    --------
+    >>> r = Record(name="pulse", dt=0.01, acc=[0.0, 1.0, -2.0, 0.0])
+    >>> r.npts, r.duration, r.pga, r.acc.flags.writeable
+    (4, 0.03, 2.0, False)
+    >>> r.scaled(1.0).acc.tolist(), r.scaled(1.0).meta["scale_factor"]
+    ([0.0, 0.5, -1.0, 0.0], 0.5)
     """
 
     name: str
@@ -139,6 +156,11 @@ def scale_to_pga(acc: np.ndarray, target_pga: float) -> np.ndarray:
     -------
     np.ndarray
         ``acc * target_pga / max|acc|`` as a new float64 array [m/s²].
+
+    Examples
+    --------
+    >>> scale_to_pga(np.array([0.0, 2.0, -4.0]), 1.0).tolist()
+    [0.0, 0.5, -1.0]
     """
     a = np.asarray(acc, dtype=np.float64)
     if not (math.isfinite(target_pga) and target_pga >= 0.0):
@@ -234,6 +256,22 @@ def read_knet(path: str | os.PathLike) -> Record:
     RecordError
         Missing file, missing scale factor or sampling rate, non-numeric or empty data, or a
         header peak that disagrees with the data.
+
+    Examples
+    --------
+    A tiny K-NET file at 100 Hz, 1 gal per count (offset 0):
+
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "st01.txt")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("\\n".join(["Station Code      ST01", "Sampling Freq(Hz) 100Hz",
+    ...                              "Dir.              N-S", "Scale Factor      1(gal)/1",
+    ...                              "Max. Acc. (gal)   3", "Memo.", "1 -1 3 -3 1 -1 0 0"]))
+    >>> r = read_knet(path)
+    >>> r.name, r.dt, round(r.pga, 9), r.meta["original_units"]
+    ('ST01-N-S', 0.01, 0.03, 'gal')
+    >>> d.cleanup()
     """
     p, lines = _read_lines(path)
     meta: dict[str, Any] = {"format": "knet", "original_units": "gal"}
@@ -354,6 +392,21 @@ def read_at2(path: str | os.PathLike) -> Record:
     RecordError
         Missing file, missing/garbled NPTS-DT line, unit other than g, non-numeric values, or a
         value count different from NPTS.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "rec.at2")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("\\n".join(["PEER NGA STRONG MOTION DATABASE RECORD",
+    ...                              "TEST 1999, STATION, 000",
+    ...                              "ACCELERATION TIME SERIES IN UNITS OF G",
+    ...                              "NPTS=    4, DT=   .0100 SEC", " 0.0 0.1 -0.2 0.0"]))
+    >>> r = read_at2(path)
+    >>> r.name, r.dt, r.acc.tolist()  # g -> m/s^2
+    ('rec', 0.01, [0.0, 0.980665, -1.96133, 0.0])
+    >>> d.cleanup()
     """
     p, lines = _read_lines(path)
     if len(lines) < 4:
@@ -424,6 +477,18 @@ def read_text(path: str | os.PathLike, units: str = "m/s2") -> Record:
     RecordError
         Missing file, unknown units, a line without exactly two numbers, fewer than two
         samples, non-monotonic or non-uniform time.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "wave.txt")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("# t [s], a [gal]\\n0.00 0\\n0.01 50\\n0.02 -100\\n0.03 0\\n")
+    >>> r = read_text(path, units="gal")
+    >>> r.dt, r.acc.tolist()
+    (0.01, [0.0, 0.5, -1.0, 0.0])
+    >>> d.cleanup()
     """
     p = os.fspath(path)
     if units not in UNITS_TO_SI:
@@ -493,6 +558,22 @@ def read_record(path: str | os.PathLike, format: str, units: str | None = None) 
     -------
     Record
         Acceleration [m/s²].
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "wave.txt")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write("0.0 0.0\\n0.5 0.2\\n1.0 -0.1\\n")
+    >>> read_record(path, "text").acc.tolist()
+    [0.0, 0.2, -0.1]
+    >>> try:
+    ...     read_record(path, "sac")
+    ... except RecordError as exc:
+    ...     print(str(exc).split(": ", 1)[1])
+    format='sac' is not supported; valid formats are knet, at2, text
+    >>> d.cleanup()
     """
     p = os.fspath(path)
     if format not in FORMATS:

@@ -7,7 +7,7 @@ One call runs one car over a (possibly moving, possibly kinked) track:
 * the car (31 DOF, :mod:`models.vehicle`) runs at constant speed ``V`` on the structure top;
   the track under wheelset ``i`` sits at ``y_track = u_top(t) + y_irr(x_i + V t)``;
 * optionally the track also moves as a field ``y(x, t)`` (:class:`models.track_field.TrackField`,
-  a line of structures, paper §4.2): each wheelset samples its offset, slope and material
+  a line of structures, paper [R1] §4.2): each wheelset samples its offset, slope and material
   velocity at its own ``x_i + V t``, so ``y_track += y(x_i, t)`` and the rail moves laterally at
   ``dy/dt + V dy/dx`` (the creepage sees the material velocity ``dy/dt``). The field is one-way
   (the car does not load it; mass ratio about 20, docs/line.md);
@@ -50,7 +50,6 @@ from models.contact import (
     W_TY,
     W_XI,
     W_Y,
-    WheelRailParams,
     contact_arrays,
     rail_solve,
     roll_cell,
@@ -73,6 +72,7 @@ from models.vehicle import (
     maxwell_table,
     vehicle_model,
 )
+from models.wheel_rail import WheelRailParams
 
 __all__ = ["DERAIL_LIMIT", "DT_DEFAULT", "Result", "simulate", "warmup"]
 
@@ -100,6 +100,13 @@ class Result:
     ``n_steps`` counts vehicle integration steps (they stop at derailment); ``duration`` is the
     simulated time of the structure (the whole input, or ``t_end``); ``wall_time`` is the time
     spent in the compiled kernel. Structure indices are NaN when there is no structure.
+
+    Examples
+    --------
+    >>> [f.name for f in dataclasses.fields(Result)][:4]
+    ['derailed', 't_derail', 'max_lateral', 'max_lift']
+    >>> "histories" in [f.name for f in dataclasses.fields(Result)]
+    True
     """
 
     derailed: bool
@@ -526,6 +533,22 @@ def simulate(
     Returns
     -------
     Result
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.1 (31-DOF car, contact, 70 mm derailment bound),
+    §2.2 (structure), Fig. 3 (kinks).
+
+    Examples
+    --------
+    Vehicle A at 252 km/h (70 m/s) on a rigid, straight track for 0.1 s: it stays on the rails.
+    Skipped when the doctests run: compiling the time loop takes tens of seconds on a cold
+    Numba cache (the simulate tests exercise it).
+
+    >>> from models.vehicle import VehicleParams
+    >>> r = simulate(VehicleParams(), WheelRailParams(), None, np.zeros(11), 0.01, 70.0)  # doctest: +SKIP
+    >>> r.status, r.derailed, round(r.duration, 6)  # doctest: +SKIP
+    ('ok', False, 0.1)
     """
     ag = np.ascontiguousarray(np.asarray(ground_acc, dtype=np.float64).ravel())
     if ag.size < 2:
@@ -661,7 +684,14 @@ def simulate(
 
 
 def warmup() -> None:
-    """Compile (or load from cache) the kernel on a tiny case."""
+    """Compile (or load from cache) the kernel on a tiny case.
+
+    Examples
+    --------
+    Skipped when the doctests run, for the same reason as :func:`simulate`'s example.
+
+    >>> warmup()  # doctest: +SKIP
+    """
     from models.structure import StructureParams as _SP
 
     ag = np.zeros(11)

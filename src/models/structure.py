@@ -1,6 +1,6 @@
 """Transverse SDOF structure with a trilinear skeleton and degrading Takeda-type hysteresis.
 
-The paper (Tokunaga et al. 2021, §2.2 and Fig. 2) models each structure as a single degree of
+The paper (Tokunaga et al. 2021 [R1], §2.2 and Fig. 2) models each structure as a single degree of
 freedom in the transverse direction: mass ``m`` per unit length (100 t/m), a trilinear skeleton
 set by the yield frequency ``feq``, the yield seismic coefficient ``khy`` and the maximum seismic
 coefficient ``khmax``, "standard" (degrading) hysteresis and 5% modal damping, shaken at its base.
@@ -12,7 +12,7 @@ Skeleton (force per unit length ``f``, seismic coefficient ``kh = f / (m g)``)::
     K3 = 0                          plateau beyond dm
 
 Hysteresis rules implemented here (a Takeda-type degrading trilinear model; Takeda, Sozen &
-Nielsen 1970, as adopted in a simplified form by the Japanese railway design standards):
+Nielsen 1970 [R20], as adopted in a simplified form by the Japanese railway design standards):
 
 1. Until the yield displacement ``dy`` is first exceeded the spring is linear elastic (K1).
 2. Loading beyond the largest excursion on that side follows the skeleton; the peak
@@ -90,6 +90,24 @@ class StructureParams(Validated):
         Takeda unloading-stiffness exponent alpha in ``K1 (Dm/dy)^-alpha`` [1].
     second_slope_ratio : float
         K2/K1 [1] (paper Fig. 2: 1/10).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2, §2.3, Fig. 2 and Table 1.
+    [R20] Takeda, Sozen & Nielsen 1970 (unloading exponent).
+
+    Examples
+    --------
+    The defaults: 100 t/m over 25 m, yield at 0.3 g and 1 Hz, ``khmax = 1.5 khy``:
+
+    >>> p = StructureParams()
+    >>> p.mass, round(p.khmax_value, 6), f"{p.k1:.4e}"
+    (2500000.0, 0.45, '9.8696e+07')
+    >>> dy, fy, dm, fm = p.skeleton_points()
+    >>> round(dy, 4), round(fy / (p.mass * G), 6), round(fm / (p.mass * G), 6)
+    (0.0745, 0.3, 0.45)
+    >>> StructureParams(khy="linear").is_linear
+    True
     """
 
     _prefix = "structure."
@@ -109,7 +127,7 @@ class StructureParams(Validated):
                                            doc="structure length under one car",
                                            source="car length, Tokunaga et al. 2021 §2.3")
     unloading_exponent: float = quantity(0.4, "1", 0.0, 1.0, doc="Takeda unloading exponent",
-                                         source="Takeda et al. 1970; DESIGN §5")
+                                         source="Takeda et al. 1970 [R20]")
     second_slope_ratio: float = quantity(0.1, "1", 0.0, 1.0, lo_open=True, doc="K2/K1",
                                          source="Tokunaga et al. 2021 Fig. 2")
 
@@ -163,7 +181,16 @@ def _is_linear_word(value: Any) -> bool:
 
 
 def structure_arrays(params: StructureParams) -> np.ndarray:
-    """Kernel parameter vector for ``params`` (indices ``P_*``)."""
+    """Kernel parameter vector for ``params`` (indices ``P_*``).
+
+    Examples
+    --------
+    >>> p = structure_arrays(StructureParams())
+    >>> p.shape == (N_PARAMS,), round(float(p[P_K2] / p[P_K1]), 6), float(p[P_LINEAR])
+    (True, 0.1, 0.0)
+    >>> round(float(p[P_C]) / (2.0 * math.sqrt(p[P_M] * p[P_K1])), 6)  # damping ratio
+    0.05
+    """
     p = np.zeros(N_PARAMS)
     omega = 2.0 * math.pi * params.feq
     p[P_M] = params.mass
@@ -178,13 +205,39 @@ def structure_arrays(params: StructureParams) -> np.ndarray:
 
 
 def structure_state() -> np.ndarray:
-    """A structure at rest, before first yield."""
+    """A structure at rest, before first yield.
+
+    Examples
+    --------
+    >>> s = structure_state()
+    >>> s.shape == (N_STATE,), bool(s.any())
+    (True, False)
+    """
     return np.zeros(N_STATE)
 
 
 @inline_kernel
 def skeleton_force(p, u):
-    """Skeleton force [N] at displacement ``u`` [m] (symmetric trilinear)."""
+    """Skeleton force [N] at displacement ``u`` [m] (symmetric trilinear).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 2 (trilinear skeleton, K2 = K1/10).
+
+    Examples
+    --------
+    Linear (K1) up to the yield point, odd in ``u``, flat at ``fm`` beyond the maximum point:
+
+    >>> sp = StructureParams()
+    >>> p = structure_arrays(sp)
+    >>> dy, fy, dm, fm = sp.skeleton_points()
+    >>> round(skeleton_force(p, 0.5 * dy) / (0.5 * dy * sp.k1), 9)
+    1.0
+    >>> skeleton_force(p, -0.3) == -skeleton_force(p, 0.3)
+    True
+    >>> skeleton_force(p, 2.0 * dm) == fm
+    True
+    """
     au = abs(u)
     sgn = 1.0 if u >= 0.0 else -1.0
     if au <= p[P_DY]:
@@ -224,6 +277,22 @@ def hysteresis_force(p, s, u_new):
 
     Uses and updates ``s[S_U]`` (previous displacement) and ``s[S_F]`` (previous force); the
     increment is split at branch changes (zero force, target reached) so the rules apply exactly.
+    The caller stores ``u_new`` and the returned force in ``s[S_U]``, ``s[S_F]`` (as
+    :func:`structure_step` and :func:`push` do).
+
+    References
+    ----------
+    [R20] Takeda, Sozen & Nielsen 1970 (degrading hysteresis, rules 1-5 of the module docstring).
+
+    Examples
+    --------
+    Before first yield the spring is elastic (K1):
+
+    >>> sp = StructureParams()
+    >>> p, s = structure_arrays(sp), structure_state()
+    >>> dy = sp.skeleton_points()[0]
+    >>> round(hysteresis_force(p, s, 0.5 * dy) / (0.5 * dy * sp.k1), 9)
+    1.0
     """
     if p[P_LINEAR] > 0.5:
         return p[P_K1] * u_new
@@ -309,6 +378,16 @@ def structure_step(p, s, ag, f_ext, dt):
         External lateral force on the structure at the end of the step [N].
     dt : float
         Time step [s].
+
+    Examples
+    --------
+    From rest, a ground acceleration of 1 m/s^2 accelerates the top by about -1 m/s^2 relative
+    to the base (the damping of the first step takes a little):
+
+    >>> p, s = structure_arrays(StructureParams()), structure_state()
+    >>> structure_step(p, s, 1.0, 0.0, 1e-3)
+    >>> round(float(s[S_A]), 3), float(s[S_U])
+    (-1.0, 0.0)
     """
     m = p[P_M]
     c = p[P_C]
@@ -368,6 +447,12 @@ class StructureResponse:
         Cumulative work of the restoring force, integral of F du [J].
     params : StructureParams
         The structure.
+
+    Examples
+    --------
+    >>> r = respond(StructureParams(), np.zeros(11), 0.01)
+    >>> r.dt, float(r.time[-1]), float(r.seismic_coefficient.max())
+    (0.01, 0.1, 0.0)
     """
 
     time: np.ndarray
@@ -392,7 +477,15 @@ class StructureResponse:
 
 
 def substeps_for(params: StructureParams, dt_in: float, max_step: float = 0.002) -> int:
-    """Number of integration substeps per input sample (step <= T/200 and <= ``max_step``)."""
+    """Number of integration substeps per input sample (step <= T/200 and <= ``max_step``).
+
+    Examples
+    --------
+    >>> substeps_for(StructureParams(feq=1.0), 0.01)  # 2 ms steps
+    5
+    >>> substeps_for(StructureParams(feq=3.0), 0.01)  # T/200 = 1.67 ms
+    6
+    """
     h = min(max_step, 1.0 / (200.0 * params.feq), dt_in)
     return max(1, int(math.ceil(dt_in / h - 1e-9)))
 
@@ -422,6 +515,22 @@ def respond(
     Returns
     -------
     StructureResponse
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2 (SDOF structure, 5 % damping, base excitation).
+    [R20] Takeda, Sozen & Nielsen 1970 (hysteresis).
+
+    Examples
+    --------
+    A constant ground acceleration of 1 m/s^2 held for 20 s: the damped linear structure
+    settles at the static displacement ``-ag / w^2`` and its top moves with the ground:
+
+    >>> ag = np.full(2001, 1.0)
+    >>> ag[0] = 0.0
+    >>> r = respond(StructureParams(khy="linear"), ag, 0.01)
+    >>> round(float(r.disp[-1]) * (2.0 * math.pi) ** 2, 2), round(float(r.acc_abs[-1]), 2)
+    (-1.0, 1.0)
     """
     ag = np.ascontiguousarray(ground_acc, dtype=np.float64)
     if ag.ndim != 1 or ag.size < 2:
@@ -454,6 +563,23 @@ def push(params: StructureParams, displacement: np.ndarray) -> np.ndarray:
     """Restoring force [N] along a prescribed displacement path [m] (quasi-static push).
 
     Used to draw skeletons and hysteresis loops and to test the rules.
+
+    References
+    ----------
+    [R20] Takeda, Sozen & Nielsen 1970 (degrading unloading, reloading toward the peak).
+
+    Examples
+    --------
+    Push to twice the yield displacement, back to zero, to the same peak on the other side and
+    back: the skeleton is symmetric, and the unloading leaves a positive force at ``u = 0``:
+
+    >>> sp = StructureParams()
+    >>> dy, fy = sp.skeleton_points()[:2]
+    >>> f = push(sp, np.array([0.0, 2.0 * dy, 0.0, -2.0 * dy, 0.0]))
+    >>> [round(float(x), 3) for x in f / fy]
+    [0.0, 1.1, -0.354, -1.1, 0.237]
+    >>> bool(f[1] == -f[3])
+    True
     """
     u = np.ascontiguousarray(displacement, dtype=np.float64)
     f = np.zeros_like(u)

@@ -1,7 +1,7 @@
 """Differential displacement at structure boundaries as a lateral track irregularity.
 
-Paper Fig. 3 / DESIGN §5. An angular rotation theta of the track at a structure boundary is
-smoothed by the rail acting as a beam on an elastic foundation (Hetenyi), with relative
+Paper [R1] Fig. 3. An angular rotation theta of the track at a structure boundary is
+smoothed by the rail acting as a beam on an elastic foundation (Hetenyi [R29]), with relative
 stiffness beta = (k / (4 EI))^(1/4). For one kink at x = xb (the paper's Lc, measured so that the
 kink sits at xb), with s = x - xb:
 
@@ -51,6 +51,17 @@ class TrackParams(Validated):
 
     ``angle_mrad`` is kept in mrad because that is how the CLI and the paper (Fig. 8) quote
     it; physics code uses :attr:`angle` [rad].
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 3 (k = 480 N/mm^2, EI = 1.02 MN m^2, shapes).
+    [R29] Hetenyi (beam on an elastic foundation).
+
+    Examples
+    --------
+    >>> p = TrackParams(shape="single", angle_mrad=5.0)
+    >>> p.angle, round(p.beta, 2)
+    (0.005, 3.29)
     """
 
     _prefix = "track."
@@ -114,6 +125,19 @@ def kinks(params: TrackParams) -> list[tuple[float, float]]:
     -------
     list of (float, float)
         ``(x_k, theta_k)`` pairs; empty for ``straight`` or a zero angle.
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 3 (single, parallel and folding kinks).
+
+    Examples
+    --------
+    The folding shape turns by theta/2, -theta, theta/2: the track ends as straight as it began.
+
+    >>> kinks(TrackParams(shape="folding", angle_mrad=5.0, span=10.0))
+    [(100.0, 0.0025), (110.0, -0.005), (120.0, 0.0025)]
+    >>> kinks(TrackParams(shape="single"))  # zero angle: no kink
+    []
     """
     th, xb, lb = params.angle, float(params.boundary_position), float(params.span)
     if params.shape == "straight" or th == 0.0:
@@ -155,6 +179,26 @@ def irregularity(params: TrackParams, x: np.ndarray) -> tuple[np.ndarray, np.nda
         Lateral offset of the track [m].
     slope : np.ndarray
         dy/dx [1].
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 3.
+    [R29] Hetenyi (beam on an elastic foundation).
+
+    Examples
+    --------
+    At a single kink the offset is ``theta / (4 beta)`` and the slope ``theta / 2``; far
+    behind it the track runs on at the turned slope ``theta``:
+
+    >>> p = TrackParams(shape="single", angle_mrad=10.0)
+    >>> y, slope = irregularity(p, np.array([100.0, 200.0]))
+    >>> round(float(y[0] * 4.0 * p.beta / p.angle), 9), round(float(slope[0] / p.angle), 9)
+    (1.0, 0.5)
+    >>> round(float(y[1] / (p.angle * 100.0)), 9), round(float(slope[1] / p.angle), 9)
+    (1.0, 1.0)
+    >>> p = TrackParams(shape="parallel", angle_mrad=2.0, span=10.0)
+    >>> round(float(irregularity(p, np.array([300.0]))[0][0] / (p.angle * p.span)), 9)
+    1.0
     """
     x = np.asarray(x, dtype=np.float64)
     y = np.zeros_like(x)
@@ -196,6 +240,19 @@ def curvature(params: TrackParams, x: np.ndarray) -> np.ndarray:
     -------
     np.ndarray
         d2y/dx2 [1/m].
+
+    References
+    ----------
+    [R29] Hetenyi (beam on an elastic foundation).
+
+    Examples
+    --------
+    The peak ``theta beta / 2`` at the kink, the curvature even about it:
+
+    >>> p = TrackParams(shape="single", angle_mrad=10.0)
+    >>> c = curvature(p, np.array([99.5, 100.0, 100.5]))
+    >>> round(float(c[1] / (p.angle * p.beta / 2.0)), 9), bool(abs(c[0] - c[2]) < 1e-15)
+    (1.0, True)
     """
     x = np.asarray(x, dtype=np.float64)
     out = np.zeros_like(x)
@@ -235,6 +292,12 @@ def track_table(
         Lateral offset [m] at ``x0 + i dx``.
     slope_table : np.ndarray
         dy/dx [1] at ``x0 + i dx``.
+
+    Examples
+    --------
+    >>> x0, dx, y, slope = track_table(TrackParams(shape="single", angle_mrad=5.0), 90.0, 110.0)
+    >>> x0, dx, y.size, slope.size
+    (90.0, 0.05, 401, 401)
     """
     if not (math.isfinite(dx) and dx > 0.0):
         raise ValueError(f"dx={dx!r} m is out of range; valid range is (0, inf) m")
@@ -265,6 +328,12 @@ def lookup(x, x0, dx, table):
     -------
     float
         Interpolated value (``table[0]`` before, ``table[-1]`` after the table).
+
+    Examples
+    --------
+    >>> table = np.array([0.0, 1.0, 4.0, 9.0])
+    >>> lookup(15.0, 0.0, 10.0, table), lookup(-5.0, 0.0, 10.0, table), lookup(99.0, 0.0, 10.0, table)
+    (2.5, 0.0, 9.0)
     """
     n = table.shape[0]
     u = (x - x0) / dx

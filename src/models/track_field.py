@@ -1,6 +1,6 @@
 """A moving lateral track: the field y(x, t) built from the responses of the structures of a line.
 
-Paper §2.2 (Fig. 3, Fig. 5) and §4.2. Along a line section the track rests on a chain of decks
+Paper [R1] §2.2 (Fig. 3, Fig. 5) and §4.2. Along a line section the track rests on a chain of decks
 (rigid-frame viaduct blocks, girders, joint spans, embankment). Each deck is rigid in plan, so
 the track support is piecewise linear in x between *nodes* (deck ends, piers) whose lateral
 displacements ``u_j(t)`` [m] come from the structure models (:mod:`models.line`). At every node
@@ -10,7 +10,7 @@ the support turns by the angular rotation
 
 (``s_{-1} = s_{n-1} = 0``: the support is flat beyond the first and the last node). The rail is a
 beam on an elastic foundation (k, EI; beta = (k / 4 EI)^(1/4)) resting on that support; for a
-support made of straight pieces the rail's exact (linear Hetenyi) shape is the support plus one
+support made of straight pieces the rail's exact (linear Hetenyi [R29]) shape is the support plus one
 buffer term per node,
 
     y(x, t) = u0(x, t) + sum_j theta_j(t) c(x - x_j),
@@ -71,6 +71,15 @@ class TrackField:
         Optional structure-top histories of the location being checked, for the response
         indices of :func:`models.simulate.simulate`: ``dt`` [s], ``acc_abs``, ``acc_rel``
         [m/s^2], ``vel`` [m/s], ``disp`` [m] over the whole input.
+
+    Examples
+    --------
+    Two nodes 10 m apart, sampled twice 0.5 s apart; the second node moves by 10 mm:
+
+    >>> f = TrackField(np.array([0.0, 10.0]), np.array([[0.0, 0.0], [0.0, 0.01]]),
+    ...                np.zeros((2, 2)), dt=0.5)
+    >>> f.n_nodes, f.t_end, round(f.beta, 2)
+    (2, 0.5, 3.29)
     """
 
     x: np.ndarray
@@ -130,6 +139,20 @@ def kink_angles(x: np.ndarray, u: np.ndarray) -> np.ndarray:
     -------
     np.ndarray
         theta, shape of ``u``: slope after the node minus slope before it (0 beyond the ends).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.2, Fig. 5 (angular rotation at structure boundaries).
+
+    Examples
+    --------
+    A deck moved sideways by 10 mm between two fixed ones turns the support by +-1 mrad at
+    its ends; the angles sum to zero:
+
+    >>> x = np.array([0.0, 10.0, 20.0, 30.0])
+    >>> theta = kink_angles(x, np.array([0.0, 0.0, 0.01, 0.01]))
+    >>> [round(float(t), 6) for t in theta], round(float(theta.sum()), 12)
+    ([0.0, 0.001, -0.001, 0.0], 0.0)
     """
     x = np.asarray(x, dtype=np.float64)
     u = np.asarray(u, dtype=np.float64)
@@ -159,6 +182,14 @@ def field_from_kinks(kinks: list[tuple[float, float]], x_end: float, beta: float
     -------
     TrackField
         Two identical time samples, zero velocity.
+
+    Examples
+    --------
+    One 5 mrad kink at 100 m; a node at ``x_end`` turns the slope back to 0 there:
+
+    >>> f = field_from_kinks([(100.0, 0.005)], 1000.0)
+    >>> f.x.tolist(), [round(float(v), 6) for v in f.u[0]]
+    ([100.0, 1000.0], [0.0, 4.5])
     """
     if not kinks:
         xs, us = [0.0], [0.0]
@@ -216,6 +247,21 @@ def field_sample(x, t, fx, ft0, fdt, fu, fv, beta):
         Slope [1].
     dydt : float
         Material (rail) velocity at fixed x [m/s].
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, Fig. 3 (buffer shape at a kink).
+    [R29] Hetenyi (beam on an elastic foundation).
+
+    Examples
+    --------
+    At a single kink theta the offset is ``theta / (4 beta)`` and the slope ``theta / 2``, as in
+    :func:`models.track.irregularity`:
+
+    >>> f = field_from_kinks([(100.0, 0.005)], 1000.0)
+    >>> y, dydx, dydt = field_sample(100.0, 0.0, f.x, f.t0, f.dt, f.u, f.v, f.beta)
+    >>> round(y * 4.0 * f.beta / 0.005, 9), round(dydx / 0.005, 9), dydt
+    (1.0, 0.5, 0.0)
     """
     n = fx.shape[0]
     nt = fu.shape[0]
@@ -288,6 +334,22 @@ def evaluate(fld: TrackField, x: np.ndarray, t: float) -> tuple[np.ndarray, np.n
         Slope [1].
     dydt : np.ndarray
         Material velocity [m/s].
+
+    References
+    ----------
+    [R29] Hetenyi (beam on an elastic foundation).
+
+    Examples
+    --------
+    A static field with the kinks of a track shape equals that shape's irregularity:
+
+    >>> from models.track import TrackParams, irregularity, kinks
+    >>> p = TrackParams(shape="folding", angle_mrad=5.0, span=10.0)
+    >>> x = np.linspace(90.0, 130.0, 9)
+    >>> y, dydx, dydt = evaluate(field_from_kinks(kinks(p), 1000.0), x, 0.0)
+    >>> y_ref, slope_ref = irregularity(p, x)
+    >>> bool(np.allclose(y, y_ref, atol=1e-12)), bool(np.allclose(dydx, slope_ref, atol=1e-12))
+    (True, True)
     """
     x = np.asarray(x, dtype=np.float64)
     nt = fld.u.shape[0]

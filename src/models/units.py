@@ -14,15 +14,27 @@ multiply a value in the unit on the left of ``_TO_`` by the factor to get the un
 
 References
 ----------
-BIPM, *The International System of Units (SI)*, 9th ed., 2019: standard acceleration of
+[R28] BIPM, *The International System of Units (SI)*, 9th ed., 2019: standard acceleration of
 gravity g_n = 9.80665 m/s^2 (exact, by definition).
+
+Examples
+--------
+Each factor and its inverse multiply to one; 1 g is 980.665 gal:
+
+>>> from models.units import GAL_TO_M_S2, G_TO_M_S2, KMH_TO_M_S, M_S2_TO_GAL, M_S_TO_KMH
+>>> GAL_TO_M_S2 * M_S2_TO_GAL, round(KMH_TO_M_S * M_S_TO_KMH, 12)
+(1.0, 1.0)
+>>> round(G_TO_M_S2 * M_S2_TO_GAL, 3)
+980.665
+>>> round(320 * KMH_TO_M_S, 2)  # 320 km/h in m/s
+88.89
 """
 
 from __future__ import annotations
 
 import math
 
-STANDARD_GRAVITY: float = 9.80665  # g_n [m/s^2], exact by definition (CGPM 1901)
+STANDARD_GRAVITY: float = 9.80665  # g_n [m/s^2], exact by definition (CGPM 1901) [R28]
 
 GAL_TO_M_S2: float = 0.01
 M_S2_TO_GAL: float = 100.0

@@ -42,9 +42,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from models._jit import inline_kernel
-from models.contact import WheelRailParams
 from models.params import Validated, quantity
 from models.units import STANDARD_GRAVITY
+from models.wheel_rail import WheelRailParams
 
 __all__ = [
     "DAMPER_MODELS",
@@ -77,8 +77,9 @@ def _names() -> list[str]:
 
 DOF_NAMES: tuple[str, ...] = tuple(_names())
 
-# Sources cite the reference ids of docs/references.md ([R1]...[R13]); "assumed" values give the
-# range published for comparable cars there. Calibration changed only sec_lat_k.
+# Sources cite the reference ids of docs/references.md ([R1]...[R19]); "assumed" values give the
+# range published for comparable cars there. No value is calibrated since issue 9 (the first
+# calibration changed only sec_lat_k; docs/validation-vehicle.md).
 # yaw damper data: "Numerical Investigation into the Critical Speed and Frequency of the Hunting
 # Motion in Railway Vehicle System", Math. Probl. Eng. 2019, 7163732, Table 2
 # (https://www.hindawi.com/journals/mpe/2019/7163732/)
@@ -90,8 +91,25 @@ DAMPER_MODELS = ("linear", "maxwell")
 class VehicleParams(Validated):
     """One car: masses, inertias, geometry and suspension (per element unless stated).
 
-    The defaults are vehicle A as calibrated: the one home of A's values, each field citing its
-    source; vehicles B and C are declared in :mod:`models.parameter_sets`.
+    The defaults are vehicle A: the one home of A's values, each field citing its source (a
+    reference id of ``docs/references.bib``) or labelled assumed; vehicles B and C are declared
+    in :mod:`models.parameter_sets`. No value is calibrated since issue 9
+    (``docs/validation-vehicle.md``).
+
+    References
+    ----------
+    [R1] Tokunaga, Narita & Goto 2021, §2.3 and Table 1 (car length, bogie and axle distances,
+    46 t).
+    [R2], [R6], [R7], [R8] published values of comparable cars (ranges in
+    ``docs/references.md`` §3).
+
+    Examples
+    --------
+    >>> v = VehicleParams()
+    >>> v.name, v.total_mass, v.mass_vector.shape
+    ('A', 46000.0, (31,))
+    >>> VehicleParams(body_mass=34e3).total_mass
+    47200.0
     """
 
     _prefix = "vehicle."
@@ -283,6 +301,14 @@ class VehicleModel:
         (4,) longitudinal wheelset positions from the car centre [m], front first.
     wheelset_load : float
         Static vertical load of one wheelset on the rails [N].
+
+    Examples
+    --------
+    >>> m = vehicle_model(VehicleParams(), WheelRailParams())
+    >>> m.K.shape, m.x_wheelset.tolist()
+    ((31, 31), [8.75, 6.25, -6.25, -8.75])
+    >>> len(m.stop_names), m.stop_names[:2]
+    (18, ('sec_vert0L', 'sec_vert0R'))
     """
 
     mass: np.ndarray
@@ -319,6 +345,21 @@ class DamperSet:
         beyond the relief c2 [N s/m].
     names : tuple[str, ...]
         ``yaw{j}L``/``yaw{j}R`` (bogie j, left/right), ``lateral{j}``.
+
+    References
+    ----------
+    [R8] Math. Probl. Eng. 2019, 7163732, Table 2 (yaw damper: 300 kN s/m, 10 MN/m series
+    stiffness, 3 kN blow-off).
+
+    Examples
+    --------
+    >>> d = vehicle_model(VehicleParams(), WheelRailParams()).dampers
+    >>> d.names
+    ('lateral0', 'yaw0L', 'yaw0R', 'lateral1', 'yaw1L', 'yaw1R')
+    >>> d.par[1].tolist()  # yaw damper: k_s, c, F_r, c2
+    [10000000.0, 200000.0, 3000.0, 20000.0]
+    >>> vehicle_model(VehicleParams(damper_model="linear"), WheelRailParams()).dampers is None
+    True
     """
 
     idx: np.ndarray
@@ -343,6 +384,14 @@ def maxwell_table(par: np.ndarray, dt: float) -> np.ndarray:
         (nd, 8): k_s, F_r, v_r = F_r / c, e1, a1, e2, a2, b2 with ``tau1 = c / k_s``,
         ``e1 = exp(-dt / tau1)``, ``a1 = tau1 (1 - e1)``, the same with ``tau2 = c2 / k_s`` and
         ``b2 = (F_r / k_s) (1 - e2)`` (see :func:`maxwell_step`).
+
+    Examples
+    --------
+    >>> tab = maxwell_table(np.array([[1e7, 3e5, 3e3, 2e4]]), 1e-3)
+    >>> tab.shape, tab[0, :3].tolist()  # k_s, F_r, v_r = F_r / c
+    ((1, 8), [10000000.0, 3000.0, 0.01])
+    >>> bool(np.isclose(tab[0, 3], np.exp(-1e-3 / 0.03)))  # e1, tau1 = c / k_s = 30 ms
+    True
     """
     ks, c, fr, c2 = (par[:, i] for i in range(4))
     tau1, tau2 = c / ks, c2 / ks
@@ -365,6 +414,26 @@ def maxwell_step(p, st, i, d, inv_dt):
     ``s = s_n e2 + a2 (v - sg v_r) + sg b2``. A step that crosses back below the relief force
     within the step ends on it (first-order error in those steps only). Unconditionally stable
     (for any k_s; k_s -> inf gives the dashpot ``c v``).
+
+    References
+    ----------
+    [R8] Math. Probl. Eng. 2019, 7163732, Table 2 (relief-valve yaw damper with series
+    stiffness).
+
+    Examples
+    --------
+    A stroke at a constant 5 mm/s, below the relief velocity 10 mm/s: after many time
+    constants ``c / k_s`` (30 ms) the force is the dashpot's ``c v``; at 0.1 m/s the relief
+    law ``F_r + c2 (v - v_r)`` holds:
+
+    >>> p = maxwell_table(np.array([[1e7, 3e5, 3e3, 2e4]]), 1e-3)
+    >>> for v in (0.005, 0.1):
+    ...     st = np.zeros((1, 3))
+    ...     for k in range(1, 401):
+    ...         f = maxwell_step(p, st, 0, v * k * 1e-3, 1e3)
+    ...     print(round(f, 1))
+    1500.0
+    4800.0
     """
     ks = p[i, 0]
     fr = p[i, 1]
@@ -414,6 +483,27 @@ def vehicle_model(v: VehicleParams, wr: WheelRailParams) -> VehicleModel:
     v : VehicleParams
     wr : WheelRailParams
         Supplies the wheel radius (axle height) [m].
+
+    Returns
+    -------
+    VehicleModel
+
+    References
+    ----------
+    [R3] Iwnicki (ed.) 2006, ch. 3 (suspension elements of bolster and bolsterless bogies).
+
+    Examples
+    --------
+    The stiffness and damping matrices are symmetric; the four wheelsets carry the whole car:
+
+    >>> v = VehicleParams()
+    >>> m = vehicle_model(v, WheelRailParams())
+    >>> bool(np.array_equal(m.K, m.K.T)), bool(np.array_equal(m.C, m.C.T))
+    (True, True)
+    >>> round(4.0 * m.wheelset_load / (v.total_mass * GRAVITY), 12)
+    1.0
+    >>> vehicle_model(v, WheelRailParams()) is m  # cached
+    True
     """
     r0 = wr.wheel_radius
     hb, ht = v.body_cg_height, v.bogie_cg_height

@@ -43,11 +43,11 @@ GROUPS: dict[str, tuple[str, str]] = {
     "structure": ("models.structure:StructureParams", "default"),
     "wave": ("sweep.waves:WaveSpec", "sine"),
     "vehicle": ("models.vehicle:VehicleParams", "A"),
-    "contact": ("models.contact:WheelRailParams", "default"),
+    "contact": ("models.wheel_rail:WheelRailParams", "default"),
     "track": ("models.track:TrackParams", "straight"),
     "cluster": ("sweep.backends:ClusterSpec", "local"),
-    "study": ("sweep.grid:StudySpec", "all"),
-    "preset": ("sweep.grid:PresetSpec", "quick"),
+    "study": ("sweep.studies.grid:StudySpec", "all"),
+    "preset": ("sweep.studies.grid:PresetSpec", "quick"),
 }
 
 
@@ -193,6 +193,11 @@ class RailsweepConfig:
             data.pop(k, None)
         text = _yaml.safe_dump(data, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def out_dir(cfg: RailsweepConfig) -> Path:
+    """Output folder of a run: ``out=`` or ``results/<preset>``."""
+    return Path(cfg.out) if cfg.out else Path("results") / cfg.preset.name
 
 
 def _freeze(cls: type, obj: Any) -> Any:

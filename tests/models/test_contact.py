@@ -7,19 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from models.contact import (
-    C_RS,
-    RAIL_TOL,
-    WheelRailParams,
-    contact_arrays,
-    contact_table,
-    rail_profile,
-    static_contact,
-    wheel_forces,
-    wheel_profile,
-)
-from models.contact_geometry import contact_table_2d
+from models.contact import C_RS, RAIL_TOL, contact_arrays, static_contact, wheel_forces
+from models.contact_geometry import contact_table, contact_table_2d, rail_profile, wheel_profile
 from models.params import ParameterError
+from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
 PC = WheelRailParams(contact_mechanics="constant")  # no spin creep

@@ -10,7 +10,6 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
-from models.contact import WheelRailParams
 from models.contact_geometry import (
     GAUGE_DEPTH,
     KALKER_C11,
@@ -34,6 +33,7 @@ from models.contact_geometry import (
     rail_support,
     wheel_profile,
 )
+from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
 LEGACY = WheelRailParams(rail_section="arc", rail_inclination=0.0, wheel_outer_edge=1.0,

@@ -15,7 +15,6 @@ import dataclasses
 import numpy as np
 import pytest
 
-from models.contact import WheelRailParams
 from models.excitation import SineWaveParams, sine_wave
 from models.params import ParameterError
 from models.simulate import simulate
@@ -23,6 +22,7 @@ from models.structure import StructureParams
 from models.track import TrackParams
 from models.units import KMH_TO_M_S
 from models.vehicle import VehicleParams, maxwell_step, maxwell_table, vehicle_model
+from models.wheel_rail import WheelRailParams
 
 DT = 5e-4  # the kernel's default step [s]
 C_YAW, C2_YAW, FR_YAW, KS_YAW = 200e3, 20e3, 3e3, 10e6  # A's yaw damper with the maxwell defaults

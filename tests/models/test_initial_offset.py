@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from models.contact import WheelRailParams
 from models.simulate import simulate
 from models.track import TrackParams
 from models.vehicle import VehicleParams
+from models.wheel_rail import WheelRailParams
 
 ARGS = (VehicleParams(), WheelRailParams(), None, np.zeros(301), 0.01, 72.2,
         TrackParams(shape="single", angle_mrad=15.0, boundary_position=30.0))

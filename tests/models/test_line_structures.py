@@ -21,7 +21,6 @@ import math
 import numpy as np
 import pytest
 
-from models.contact import WheelRailParams
 from models.excitation import synthetic_wave
 from models.line import (
     GROUND_TYPES,
@@ -38,6 +37,7 @@ from models.track import TrackParams, irregularity, kinks
 from models.track_field import TrackField, evaluate, field_from_kinks, field_sample, kink_angles
 from models.units import KMH_TO_M_S
 from models.vehicle import VehicleParams
+from models.wheel_rail import WheelRailParams
 
 DT = 0.01
 

@@ -23,7 +23,8 @@ target (generic, sandybridge, znver3) changes nothing bit for bit. That check mo
 the 2 Hz "derails" amplitude 6.5 m/s^2 stayed on the rails in 2 of the 9 non-FMA runs, so it is
 7.0 m/s^2 now (18 of 18 derail). CI reruns this file with the generic target and the non-FMA
 maths (.ci/run). The ensemble members of issue 9 item 5 are the real answer to that sensitivity.
-Settings as in the workflow (tests/models/_vehicle_runs.py).
+Settings as in the workflow (the ``sine_run`` and ``kink_run`` fixtures of
+tests/models/conftest.py).
 
 If a lock trips on purpose (a model change), rerun the workflow, update the docs and the numbers
 here together.
@@ -34,9 +35,8 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
-from _vehicle_runs import kink_run, sine_run
 
-from models.contact import WheelRailParams
+from models.wheel_rail import WheelRailParams
 
 
 @pytest.mark.parametrize(
@@ -48,7 +48,7 @@ from models.contact import WheelRailParams
         # 6.5 is too: it stays on the rails in 2 of 9 runs with the non-FMA maths, see above)
     ],
 )
-def test_regression_sine_limit_of_vehicle_a(freq, safe, derails):
+def test_regression_sine_limit_of_vehicle_a(freq, safe, derails, sine_run):
     lo = sine_run(freq, safe)
     hi = sine_run(freq, derails)
     assert lo.status == "ok" and not lo.derailed, f"{freq} Hz: {safe} m/s^2 now derails"
@@ -64,12 +64,12 @@ def test_regression_sine_limit_of_vehicle_a(freq, safe, derails):
         (260.0, 21.25, 21.5),  # ... 260 km/h
     ],
 )
-def test_regression_kink_limit_of_vehicle_a(speed_kmh, safe, derails):
+def test_regression_kink_limit_of_vehicle_a(speed_kmh, safe, derails, kink_run):
     assert not kink_run(safe, speed_kmh).derailed, f"{speed_kmh} km/h: {safe} mrad now derails"
     assert kink_run(derails, speed_kmh).derailed, f"{speed_kmh} km/h: {derails} mrad now safe"
 
 
-def test_regression_sine_limit_with_a_10mm_flange_root():
+def test_regression_sine_limit_with_a_10mm_flange_root(sine_run):
     """A 10 mm throat fillet (vs 15 mm) once halved every limit (1 Hz: 4.0 -> 1.9 m/s^2) through
     a diverging rail solve. Issue 9: 1 Hz limit 4.25 m/s^2 (15 mm: 4.25), round-off sensitive at
     4.25-4.375, so locked at 4.125 (safe) and 4.5 (derails). Note (issue 20): on today's default

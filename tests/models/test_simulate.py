@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from models.contact import WheelRailParams
 from models.excitation import SineWaveParams, sine_wave
 from models.simulate import Result, simulate, warmup
 from models.structure import StructureParams
 from models.track import TrackParams
 from models.vehicle import GRAVITY, VehicleParams
+from models.wheel_rail import WheelRailParams
 
 V260 = 260.0 / 3.6
 VEH = VehicleParams()

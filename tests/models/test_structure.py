@@ -11,20 +11,6 @@ from models.structure import G, StructureParams, push, respond
 from models.vehicle import VehicleParams
 
 
-def _lsim_reference(params: StructureParams, ag: np.ndarray, dt: float):
-    """Linear SDOF relative response by scipy.signal.lsim (independent of our integrator)."""
-    w0 = 2 * math.pi * params.feq
-    c = 2 * params.damping_ratio * w0
-    t = np.arange(ag.size) * dt
-    a = np.array([[0.0, 1.0], [-(w0**2), -c]])
-    b = np.array([[0.0], [-1.0]])
-    cmat = np.array([[1.0, 0.0], [0.0, 1.0], [-(w0**2), -c]])
-    d = np.array([[0.0], [0.0], [-1.0]])
-    _, y, _ = signal.lsim((a, b, cmat, d), ag, t)
-    u, v, arel = y[:, 0], y[:, 1], y[:, 2]
-    return u, v, arel + ag
-
-
 def _noise_record(seed=1, n=3000, dt=0.01):
     rng = np.random.default_rng(seed)
     x = rng.standard_normal(n)
@@ -51,7 +37,7 @@ def test_linear_steady_state_sine_matches_closed_form(feq):
 
 
 @pytest.mark.parametrize("record", ["sine", "noise"])
-def test_linear_psa_psd_within_1pct_of_lsim(record):
+def test_linear_psa_psd_within_1pct_of_lsim(record, lsim_reference):
     p = StructureParams(feq=1.2, khy="linear")
     dt = 0.01
     if record == "sine":
@@ -60,7 +46,7 @@ def test_linear_psa_psd_within_1pct_of_lsim(record):
     else:
         ag = _noise_record()
     r = respond(p, ag, dt)
-    u_ref, v_ref, a_ref = _lsim_reference(p, ag, dt)
+    u_ref, v_ref, a_ref = lsim_reference(p, ag, dt)
     assert np.abs(r.disp).max() == pytest.approx(np.abs(u_ref).max(), rel=0.01)
     assert np.abs(r.acc_abs).max() == pytest.approx(np.abs(a_ref).max(), rel=0.01)
     assert np.abs(r.vel).max() == pytest.approx(np.abs(v_ref).max(), rel=0.01)

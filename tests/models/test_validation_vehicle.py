@@ -13,7 +13,6 @@ pretends otherwise; the validation band is the one the paper and this set-up sha
 from __future__ import annotations
 
 import pytest
-from _vehicle_runs import kink_run, sine_run
 
 
 def eq2(period: float) -> float:
@@ -36,7 +35,7 @@ EQ2_BELOW, EQ2_ABOVE = 0.25, 0.20
 
 
 @pytest.mark.parametrize("freq", [1.0, 1.25])
-def test_sine_limit_near_1s_within_the_scatter_of_eq2(freq):
+def test_sine_limit_near_1s_within_the_scatter_of_eq2(freq, sine_run):
     ref = eq2(1.0 / freq)
     lo = sine_run(freq, (1.0 - EQ2_BELOW) * ref)
     hi = sine_run(freq, (1.0 + EQ2_ABOVE) * ref)
@@ -52,7 +51,7 @@ KINK_SPREAD_MRAD = 10.0
 
 
 @pytest.mark.parametrize("speed_kmh", [260.0, 360.0])
-def test_kink_limit_between_4700_over_v_and_the_vehicle_spread(speed_kmh):
+def test_kink_limit_between_4700_over_v_and_the_vehicle_spread(speed_kmh, kink_run):
     bound = 4700.0 / speed_kmh
     assert not kink_run(bound, speed_kmh).derailed, f"derails at the paper's lower bound {bound:.1f}"
     assert kink_run(bound + KINK_SPREAD_MRAD, speed_kmh).derailed

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from models.contact import WheelRailParams
 from models.params import ParameterError
 from models.vehicle import DOF_NAMES, GRAVITY, N_DOF, VehicleParams, vehicle_model
+from models.wheel_rail import WheelRailParams
 
 WR = WheelRailParams()
 A = VehicleParams()  # the calibrated vehicle A (tests/sweep/test_vehicle_configs.py checks that)

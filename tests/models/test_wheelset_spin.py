@@ -24,7 +24,6 @@ from models.contact import (
     W_SG,
     W_TX,
     W_XIX0,
-    WheelRailParams,
     contact_arrays,
     creep_forces,
     rail_solve,
@@ -38,6 +37,7 @@ from models.simulate import simulate
 from models.track import TrackParams
 from models.units import KMH_TO_M_S
 from models.vehicle import VehicleParams
+from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
 LOAD = 56.4e3  # static wheel load of a 46 t car [N]

@@ -11,7 +11,7 @@ import os
 import signal
 
 from models.simulate import simulate as _simulate
-from models.simulate import warmup  # noqa: F401  (sweep.case.warmup calls it)
+from models.simulate import warmup  # noqa: F401  (sweep.engine.worker.warmup calls it)
 
 _calls = 0
 

@@ -29,6 +29,7 @@ def smoke(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_report_builds_from_the_smoke_stores(smoke, capsys):
     assert main(["analyze", f"out={smoke}", "n_boot=20"]) == 0
     assert "report:" in capsys.readouterr().out
@@ -52,6 +53,7 @@ def test_report_builds_from_the_smoke_stores(smoke, capsys):
         assert (smoke / fig[0]).exists() and (smoke / fig[0]).with_suffix(".svg").exists()
 
 
+@pytest.mark.slow
 def test_missing_studies_are_reported(smoke, tmp_path):
     shutil.copytree(smoke / "vibration.zarr", tmp_path / "vibration.zarr")
     rep = analyze(tmp_path, n_boot=10, figures=False)
@@ -67,6 +69,7 @@ def test_analyze_refuses_a_folder_without_stores(tmp_path, capsys):
     assert main(["analyze", f"out={tmp_path}", "n_boot=-3"]) == 2
 
 
+@pytest.mark.slow
 def test_exploring_page_runs_on_the_smoke_stores(smoke, monkeypatch):
     if not (smoke / "vibration-limits.zarr").exists():
         analyze(smoke, n_boot=10, figures=False)

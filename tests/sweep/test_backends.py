@@ -8,22 +8,9 @@ import time
 
 import numpy as np
 import pytest
-from _cluster_fixtures import (
-    MarkPid,
-    calls,
-    compile_structure,
-    flaky,
-    peak_drifts,
-    pickle_by_value,
-    sleepy,
-    suicidal,
-    warm_pids,
-)
 
 from models.params import ParameterError
 from sweep.backends import KINDS, BackendError, ClusterSpec, jobqueue_cluster, open_backend
-
-pickle_by_value("_cluster_fixtures")
 
 FEQS = [[0.5, 0.8], [1.0, 1.3], [1.7], [2.2, 2.9, 3.0], [0.3]]
 
@@ -82,26 +69,27 @@ ALL = ["sync", "local", "ray", "address"]
 
 
 @pytest.mark.parametrize("backend", ALL, indirect=True)
-def test_every_kind_gives_the_serial_results_bit_for_bit(backend):
-    backend.warmup(compile_structure)
-    got = _collect(backend, peak_drifts, FEQS)
+def test_every_kind_gives_the_serial_results_bit_for_bit(backend, worker_funcs):
+    backend.warmup(worker_funcs.compile_structure)
+    got = _collect(backend, worker_funcs.peak_drifts, FEQS)
     assert sorted(got) == list(range(len(FEQS)))
     for i, feqs in enumerate(FEQS):
         assert len(got[i]) == 1
-        np.testing.assert_array_equal(got[i][0], peak_drifts(feqs))  # same bits as in-process
+        # same bits as in-process
+        np.testing.assert_array_equal(got[i][0], worker_funcs.peak_drifts(feqs))
     assert np.all(got[3][0] > 0.0)
 
 
 @pytest.mark.parametrize("backend", ALL, indirect=True)
-def test_empty_map_and_workers(backend):
+def test_empty_map_and_workers(backend, worker_funcs):
     assert backend.n_workers == (1 if backend.kind == "sync" else 2)
-    backend.map_batches(peak_drifts, [], lambda i, r: pytest.fail("no payloads"))
+    backend.map_batches(worker_funcs.peak_drifts, [], lambda i, r: pytest.fail("no payloads"))
 
 
-def test_address_backend_leaves_the_external_cluster_running(dask_scheduler):
+def test_address_backend_leaves_the_external_cluster_running(dask_scheduler, worker_funcs):
     spec = ClusterSpec(kind="address", address=dask_scheduler.scheduler_address, dashboard=False)
     with open_backend(spec) as be:
-        assert _collect(be, sleepy, [(3, 0.0)])[0][0][0] == 9
+        assert _collect(be, worker_funcs.sleepy, [(3, 0.0)])[0][0][0] == 9
     assert len(dask_scheduler.scheduler.workers) == 2
 
 
@@ -112,7 +100,7 @@ def test_address_backend_unreachable_scheduler_is_one_line():
     assert "\n" not in str(err.value)
 
 
-def test_map_stops_when_no_workers_are_left():
+def test_map_stops_when_no_workers_are_left(worker_funcs):
     """All workers gone (e.g. every SLURM job ended): a one-line error, not a hang."""
     from distributed import LocalCluster
 
@@ -127,7 +115,8 @@ def test_map_stops_when_no_workers_are_left():
 
             t0 = time.monotonic()
             with pytest.raises(BackendError, match=r"no workers connected for 2 s") as err:
-                be.map_batches(sleepy, [(0, 0.0)] + [(i, 1.0) for i in range(1, 6)], on_done)
+                be.map_batches(worker_funcs.sleepy, [(0, 0.0)] + [(i, 1.0) for i in range(1, 6)],
+                               on_done)
             assert time.monotonic() - t0 < 20
             assert "\n" not in str(err.value) and "payload(s) unfinished" in str(err.value)
 
@@ -144,7 +133,7 @@ def test_local_workers_run_without_the_profiler_unless_asked(local):
         assert set(be.client.run(_profiler_enabled).values()) == {True}
 
 
-def test_in_flight_tasks_are_bounded(local):
+def test_in_flight_tasks_are_bounded(local, worker_funcs):
     submitted = []
     done = []
     real_submit = local.client.submit
@@ -161,7 +150,7 @@ def test_in_flight_tasks_are_bounded(local):
             done.append(i)
             in_flight.append(len(submitted) - len(done) + 1)
 
-        local.map_batches(sleepy, [(i, 0.0) for i in range(60)], on_done)
+        local.map_batches(worker_funcs.sleepy, [(i, 0.0) for i in range(60)], on_done)
     finally:
         del local.client.submit
     assert sorted(done) == list(range(60))
@@ -171,13 +160,13 @@ def test_in_flight_tasks_are_bounded(local):
 # --- worker deaths ------------------------------------------------------------------------
 
 
-def test_sigkill_a_dask_worker_mid_sweep(tmp_path):
+def test_sigkill_a_dask_worker_mid_sweep(tmp_path, worker_funcs):
     """A worker killed while batches run: its batch reruns, every result arrives exactly once."""
     spec = ClusterSpec(kind="local", n_workers=2, dashboard=False)
     with open_backend(spec) as be:
-        be.warmup(MarkPid(str(tmp_path)))
+        be.warmup(worker_funcs.MarkPid(str(tmp_path)))
         pids = be.client.run(os.getpid)
-        assert set(warm_pids(str(tmp_path))) == set(pids.values())
+        assert set(worker_funcs.warm_pids(str(tmp_path))) == set(pids.values())
         victim = next(iter(pids.values()))
         payloads = [(i, 0.4) for i in range(12)]
         got: dict[int, list] = {}
@@ -187,7 +176,7 @@ def test_sigkill_a_dask_worker_mid_sweep(tmp_path):
                 os.kill(victim, signal.SIGKILL)
             got.setdefault(i, []).append(result)
 
-        be.map_batches(sleepy, payloads, on_done)
+        be.map_batches(worker_funcs.sleepy, payloads, on_done)
         assert sorted(got) == list(range(12))
         assert all(len(v) == 1 for v in got.values())
         assert all(v[0][0] == i * i for i, v in got.items())
@@ -199,11 +188,11 @@ def test_sigkill_a_dask_worker_mid_sweep(tmp_path):
             time.sleep(0.1)
         new = set(be.client.run(os.getpid).values())
         assert victim not in new
-        warm = warm_pids(str(tmp_path))
+        warm = worker_funcs.warm_pids(str(tmp_path))
         assert new <= set(warm) and set(warm.values()) == {1}
 
 
-def test_killed_worker_is_resubmitted_then_reported(tmp_path):
+def test_killed_worker_is_resubmitted_then_reported(tmp_path, worker_funcs):
     """KilledWorker (a batch whose workers keep dying): resubmitted, then one line."""
     import dask
     import distributed  # noqa: F401  (loads its config defaults before we override one)
@@ -214,21 +203,21 @@ def test_killed_worker_is_resubmitted_then_reported(tmp_path):
         once, always = tmp_path / "once", tmp_path / "always"
         once.mkdir()
         always.mkdir()
-        got = _collect(be, suicidal, [(i, str(once), 1 if i == 2 else 0) for i in range(4)],
-                       retries=1)
+        got = _collect(be, worker_funcs.suicidal,
+                       [(i, str(once), 1 if i == 2 else 0) for i in range(4)], retries=1)
         assert got == {i: [i] for i in range(4)}
-        assert calls(str(once), 2) == 2
+        assert worker_funcs.calls(str(once), 2) == 2
         # With allowed-failures=0 a task merely queued on the dying worker is killed too, so the
         # always-dying payload goes alone: which bystander fails first would be a race.
         with pytest.raises(BackendError) as err:
-            _collect(be, suicidal, [(7, str(always), 99)], retries=1)
+            _collect(be, worker_funcs.suicidal, [(7, str(always), 99)], retries=1)
         msg = str(err.value)
         assert "\n" not in msg
         assert "payload 0 of 1 failed after 2 attempt(s)" in msg and "KilledWorker" in msg
-        assert calls(str(always), 7) == 2
+        assert worker_funcs.calls(str(always), 7) == 2
 
 
-def test_sigkill_a_ray_worker_mid_sweep(ray_backend):
+def test_sigkill_a_ray_worker_mid_sweep(ray_backend, worker_funcs):
     got: dict[int, list] = {}
     killed = []
 
@@ -238,18 +227,19 @@ def test_sigkill_a_ray_worker_mid_sweep(ray_backend):
             os.kill(result[1], signal.SIGKILL)
         got.setdefault(i, []).append(result)
 
-    ray_backend.map_batches(sleepy, [(i, 0.4) for i in range(10)], on_done)
+    ray_backend.map_batches(worker_funcs.sleepy, [(i, 0.4) for i in range(10)], on_done)
     assert sorted(got) == list(range(10))
     assert all(len(v) == 1 and v[0][0] == i * i for i, v in got.items())
     with pytest.raises(ProcessLookupError):
         os.kill(killed[0], 0)
 
 
-def test_ray_warmup_runs_once_in_every_process_that_runs_a_batch(ray_backend, tmp_path):
-    ray_backend.warmup(MarkPid(str(tmp_path)))
-    got = _collect(ray_backend, sleepy, [(i, 0.05) for i in range(8)])
+def test_ray_warmup_runs_once_in_every_process_that_runs_a_batch(ray_backend, tmp_path,
+                                                                 worker_funcs):
+    ray_backend.warmup(worker_funcs.MarkPid(str(tmp_path)))
+    got = _collect(ray_backend, worker_funcs.sleepy, [(i, 0.05) for i in range(8)])
     pids = {v[0][1] for v in got.values()}
-    warm = warm_pids(str(tmp_path))
+    warm = worker_funcs.warm_pids(str(tmp_path))
     assert pids <= set(warm)
     assert set(warm.values()) == {1}
 
@@ -258,36 +248,36 @@ def test_ray_warmup_runs_once_in_every_process_that_runs_a_batch(ray_backend, tm
 
 
 @pytest.mark.parametrize("backend", ["sync", "local", "ray"], indirect=True)
-def test_exception_is_retried_then_succeeds(backend, tmp_path):
+def test_exception_is_retried_then_succeeds(backend, tmp_path, worker_funcs):
     folder = str(tmp_path)
     payloads = [(i, folder, 2 if i == 1 else 0) for i in range(3)]
-    got = _collect(backend, flaky, payloads, retries=2)
+    got = _collect(backend, worker_funcs.flaky, payloads, retries=2)
     assert {i: v for i, v in got.items()} == {0: [0], 1: [1], 2: [2]}
-    assert [calls(folder, i) for i in range(3)] == [1, 3, 1]
+    assert [worker_funcs.calls(folder, i) for i in range(3)] == [1, 3, 1]
 
 
 @pytest.mark.parametrize("backend", ["sync", "local", "ray"], indirect=True)
-def test_exception_after_retries_is_one_line_naming_the_payload(backend, tmp_path):
+def test_exception_after_retries_is_one_line_naming_the_payload(backend, tmp_path, worker_funcs):
     folder = str(tmp_path)
     payloads = [(i, folder, 99 if i == 3 else 0) for i in range(5)]
     with pytest.raises(BackendError) as err:
-        _collect(backend, flaky, payloads, retries=1)
+        _collect(backend, worker_funcs.flaky, payloads, retries=1)
     msg = str(err.value)
     assert "\n" not in msg
     assert "payload 3 of 5 failed after 2 attempt(s)" in msg
     assert "ValueError: boom 3" in msg
-    assert calls(folder, 3) == 2
+    assert worker_funcs.calls(folder, 3) == 2
     # the backend is still usable afterwards
-    assert _collect(backend, flaky, [(7, folder, 0)])[0] == [7]
+    assert _collect(backend, worker_funcs.flaky, [(7, folder, 0)])[0] == [7]
 
 
-def test_exception_in_on_done_propagates(local):
+def test_exception_in_on_done_propagates(local, worker_funcs):
     def on_done(i, r):
         raise KeyError("driver side")
 
     with pytest.raises(KeyError, match="driver side"):
-        local.map_batches(sleepy, [(i, 0.0) for i in range(30)], on_done)
-    assert _collect(local, sleepy, [(2, 0.0)])[0][0][0] == 4
+        local.map_batches(worker_funcs.sleepy, [(i, 0.0) for i in range(30)], on_done)
+    assert _collect(local, worker_funcs.sleepy, [(2, 0.0)])[0][0][0] == 4
 
 
 # --- configuration ------------------------------------------------------------------------

@@ -16,11 +16,8 @@ import time
 from pathlib import Path
 
 import pytest
-from _cluster_fixtures import pickle_by_value, square_with_env
 
 from sweep.backends import BackendError, ClusterSpec, open_backend
-
-pickle_by_value("_cluster_fixtures")
 
 ROOT = Path(__file__).resolve().parents[2]
 START, STOP = ROOT / "ci" / "slurm" / "start.sh", ROOT / "ci" / "slurm" / "stop.sh"
@@ -62,7 +59,8 @@ def slurm(tmp_path_factory):
         cannot_start(f"SLURM did not start: {proc.stderr[-2000:]}")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("SLURM_CONF", str(folder / "slurm.conf"))
-        # the jobs inherit this environment (sbatch --export=ALL): let them import the helpers
+        # the jobs inherit this environment (sbatch --export=ALL): tests/sweep importable there
+        # (the worker_funcs fixture's functions travel by value and need no import)
         mp.setenv("PYTHONPATH", os.pathsep.join(
             [str(Path(__file__).parent), *filter(None, [os.environ.get("PYTHONPATH")])]))
         try:
@@ -84,14 +82,14 @@ def test_single_node_slurm_runs_sbatch(slurm, tmp_path):
     assert out.read_text().strip() == expected
 
 
-def test_map_through_slurm_jobs(slurm, tmp_path, monkeypatch):
+def test_map_through_slurm_jobs(slurm, tmp_path, monkeypatch, worker_funcs):
     monkeypatch.chdir(tmp_path)  # the jobs' slurm-<id>.out files land here
     spec = ClusterSpec(kind="slurm", n_workers=2, cores=1, memory="1GiB", walltime="00:10:00",
                        dashboard=False, start_timeout=120.0)
     with open_backend(spec) as be:
         assert be.n_workers == 2
         got: dict[int, list] = {}
-        be.map_batches(square_with_env, list(range(12)),
+        be.map_batches(worker_funcs.square_with_env, list(range(12)),
                        lambda i, r: got.setdefault(i, []).append(r))
     assert sorted(got) == list(range(12))
     assert all(len(v) == 1 and v[0][0] == i * i for i, v in got.items())

@@ -9,15 +9,11 @@ import xarray as xr
 from models.excitation import SineWaveParams, sine_wave
 from models.params import ParameterError
 from sweep.analysis.limits import differential_limits, member_median
-from sweep.runner import run
+from sweep.engine.run import run
+from sweep.engine.store import open_result
+from sweep.plan import PlanSettings
 from sweep.schema import OK, SKIPPED
-from sweep.store import open_result
-from sweep.studies.base import (
-    MEMBER_LATERAL_OFFSET,
-    PlanSettings,
-    member_perturbation,
-    phased_sine,
-)
+from sweep.studies.base import MEMBER_LATERAL_OFFSET, member_perturbation, phased_sine
 from sweep.studies.coupled import STUDY as COUPLED
 from sweep.studies.coupled import CoupledGrid
 from sweep.studies.differential import STUDY as DIFFERENTIAL

@@ -6,8 +6,8 @@ import pytest
 from models.params import ParameterError
 from sweep.cli import main
 from sweep.config import ConfigError, compose
-from sweep.grid import plan
-from sweep.runner import build
+from sweep.engine.run import build
+from sweep.studies.grid import plan
 
 
 def _plan(overrides):

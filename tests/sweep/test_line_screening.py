@@ -21,7 +21,7 @@ from sweep.analysis.rsi import rsi
 from sweep.cli import main
 from sweep.config import conf_dir
 from sweep.line.linefile import COLUMNS, LineFileError, read_line_file
-from sweep.line.report import agreement
+from sweep.report.line import agreement
 from sweep.studies.line import LineGrid
 
 SHIPPED = conf_dir() / "line" / "synthetic-5km.csv"
@@ -198,7 +198,7 @@ def test_line_command_refuses_bad_input_in_one_line(tmp_path, capsys):
 def test_line_command_screening_only(tmp_path):
     out = tmp_path / "s"
     assert main(["line", "precise=false", "line.steps=8", f"out={out}"]) == 0
-    from sweep.store import open_result
+    from sweep.engine.store import open_result
 
     ds = open_result(out / "line-screening.zarr")
     assert ds.sizes["scale"] == 8 and ds.attrs["line_sha256"] == read_line_file(SHIPPED).sha256
@@ -209,9 +209,10 @@ def test_line_command_screening_only(tmp_path):
     assert not (out / "line.zarr").exists()
 
 
+@pytest.mark.slow
 def test_line_check_runs_and_resumes_through_the_engine(tmp_path):
     """Two locations, one offset, a short ladder: store, limits, resume, report."""
-    from sweep.store import open_result
+    from sweep.engine.store import open_result
 
     out = tmp_path / "c"
     args = ["line", "line.locations=[RF034,RF050]", "line.offsets_s=[0.0]", "line.steps=6",

@@ -8,11 +8,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import zarr
 
-from sweep.case import make_payloads
-from sweep.runner import build
-from sweep.store import open_result
+from sweep.engine.run import build
+from sweep.engine.store import open_result
+from sweep.engine.worker import make_payloads
 
 CLI = [sys.executable, "-m", "sweep.cli"]
 HERE = Path(__file__).resolve().parent
@@ -32,6 +33,7 @@ def _to_run(stderr: str) -> int:
     return int(m.group(1).replace(",", ""))
 
 
+@pytest.mark.slow
 def test_smoke_run_through_the_real_cli(tmp_path):
     out = _cli(["run", "preset=smoke", "cluster=sync", f"out={tmp_path}", "--quiet"])
     assert out.returncode == 0, out.stderr
@@ -44,6 +46,7 @@ def test_smoke_run_through_the_real_cli(tmp_path):
     assert again.returncode == 0 and _to_run(again.stderr) == 0
 
 
+@pytest.mark.slow
 def test_driver_kill_then_rerun_finishes_only_missing_cases(tmp_path):
     """A driver SIGKILLed mid-sweep (by its own model at a chosen case: deterministic on any
     machine), then the same ``railsweep run``: only the missing cases run, and the store equals
@@ -54,7 +57,7 @@ def test_driver_kill_then_rerun_finishes_only_missing_cases(tmp_path):
                                                           ctx["differential"])]
     assert len(sizes) >= 4, sizes
     kill_at = sizes[0] + sizes[1] + 1  # the first case of the third batch
-    driver = ("import sys; from sweep.runner import run; "
+    driver = ("import sys; from sweep.engine.run import run; "
               "sys.exit(run(sys.argv[1:], quiet=True, model='killing_model:simulate'))")
     env = {**os.environ, "RAILSWEEP_TEST_KILL_AT": str(kill_at),
            "PYTHONPATH": os.pathsep.join([str(HERE), *filter(None, [os.environ.get("PYTHONPATH")])])}

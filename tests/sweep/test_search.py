@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from sweep.runner import run
+from sweep.analysis import limit_index
+from sweep.engine.run import run
+from sweep.engine.search import ADAPTIVE_MARGIN, walk_line
+from sweep.engine.store import open_result
 from sweep.schema import ABSENT, FAILED, OK, UNSTABLE
-from sweep.search import ADAPTIVE_MARGIN, limit_index, walk_line
-from sweep.store import open_result
 
 MODEL = "surrogate_model:simulate"
 
@@ -80,11 +81,14 @@ def test_limit_index_smallest_ok_derailing_step():
 
 
 @pytest.mark.parametrize("study, axes", [
-    ("vibration", ["study.vibration.khy=[linear,0.3]", "study.vibration.feq=[0.5,1.0,1.5,2.0]",
-                   "study.vibration.waves=[synthetic-L2-spII-G1]",
-                   "study.vibration.sine_frequencies=[1.0]", "study.vibration.steps=40",
-                   "study.vibration.amplitude_min_gal=20", "study.vibration.amplitude_max_gal=2000",
-                   "study.vibration.max_duration=5"]),
+    pytest.param("vibration", ["study.vibration.khy=[linear,0.3]",
+                               "study.vibration.feq=[0.5,1.0,1.5,2.0]",
+                               "study.vibration.waves=[synthetic-L2-spII-G1]",
+                               "study.vibration.sine_frequencies=[1.0]", "study.vibration.steps=40",
+                               "study.vibration.amplitude_min_gal=20",
+                               "study.vibration.amplitude_max_gal=2000",
+                               "study.vibration.max_duration=5"],
+                 marks=pytest.mark.slow),  # ~12 s
     ("coupled", ["study.coupled.angle_mrad=[0,5,10,20]", "study.coupled.frequency=[1.0,2.0]",
                  "study.coupled.phase_deg=[0]", "study.coupled.speed_kmh=[300]",
                  "study.coupled.shapes=[single]", "study.coupled.steps=21"]),
@@ -150,6 +154,7 @@ def _flags(flags) -> str:
     return "".join("X" if f else "." for f in flags)
 
 
+@pytest.mark.slow
 def test_adaptive_equals_grid_on_the_real_model(real_runs):
     ran = {"grid": 0, "adaptive": 0}
     non_monotone = 0
@@ -173,6 +178,7 @@ def test_adaptive_equals_grid_on_the_real_model(real_runs):
     assert ran["adaptive"] * 2 < ran["grid"], ran
 
 
+@pytest.mark.slow
 def test_adaptive_margin_rule_holds_on_the_real_grid(real_runs):
     """Rule A(m), m = ADAPTIVE_MARGIN, on every line of the grid runs: below the top of the
     ladder no derailing step is followed by m consecutive safe steps. Any line where it fails is

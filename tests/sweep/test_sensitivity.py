@@ -59,7 +59,7 @@ def test_bad_grid_is_one_line():
         SensitivityGrid(parameters=["vehicle.body_cg_height"], lower=[1.5, 2.0], upper=[1.8])
     with pytest.raises(ParameterError, match="num_levels"):
         SensitivityGrid(num_levels=3)
-    from sweep.runner import build
+    from sweep.engine.run import build
 
     with pytest.raises(ParameterError, match=r"contact\.mu range"):
         build(["study=sensitivity", "study.sensitivity.parameters=[contact.mu]",
@@ -68,8 +68,9 @@ def test_bad_grid_is_one_line():
 
 def test_tiny_run_through_the_engine_recovers_the_ranking(tmp_path, capsys):
     from sweep.analysis.limits import open_study
-    from sweep.analysis.sensitivity import morris_indices, tornado_figure
-    from sweep.runner import run
+    from sweep.analysis.sensitivity import morris_indices
+    from sweep.engine.run import run
+    from sweep.report.sensitivity import tornado_figure
 
     args = ["study=sensitivity", "cluster=sync", "search=adaptive", "analyze=false",
             f"out={tmp_path}",

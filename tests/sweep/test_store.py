@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from sweep.case import make_payloads, run_batch
 from sweep.config import ConfigError
-from sweep.runner import build, run
-from sweep.store import VARIABLES, open_result, open_store, read_reasons, study_hash
+from sweep.engine.run import build, run
+from sweep.engine.store import VARIABLES, open_result, open_store, read_reasons, study_hash
+from sweep.engine.worker import make_payloads, run_batch
 
 MODEL = "surrogate_model:simulate"
 BASE = ["preset=smoke", "study=vibration", "cluster=sync", "study.vibration.khy=[linear]",
@@ -45,6 +45,7 @@ def test_failed_and_unstable_cases_keep_status_and_reason(tmp_path):
     assert "RuntimeError: surrogate failure" in failed[0]["reason"]
 
 
+@pytest.mark.slow
 def test_resume_runs_only_missing_blocks_and_refuses_other_config(tmp_path, capsys):
     out = f"out={tmp_path}"
     cfg, p, ctx = build([*BASE, out])
@@ -74,6 +75,7 @@ def test_resume_runs_only_missing_blocks_and_refuses_other_config(tmp_path, caps
     assert a == b != c
 
 
+@pytest.mark.slow
 def test_study_all_reuses_single_study_store(tmp_path, capsys):
     """study=all after study=differential runs no differential case: the store is left as it
     was (its per-case wall_time is unchanged) and only the other two studies' cases ran."""

@@ -13,9 +13,9 @@ from models.simulate import SPEED_MAX
 from sweep import studies
 from sweep.cli import main
 from sweep.config import compose, conf_dir
-from sweep.grid import StudySpec
-from sweep.runner import build
+from sweep.engine.run import build
 from sweep.studies.base import Study
+from sweep.studies.grid import StudySpec
 
 
 def test_registry_finds_every_study_module_in_the_papers_order():
@@ -34,7 +34,7 @@ def test_unknown_study_is_one_line():
 
 
 def test_every_study_builds_the_inputs_of_its_first_case():
-    from sweep.case import case_inputs, make_payloads
+    from sweep.engine.worker import case_inputs, make_payloads
 
     _, p, ctx = build(["preset=smoke"])
     for name, sp in p.studies.items():

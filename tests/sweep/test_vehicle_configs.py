@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from models.contact import WheelRailParams
 from models.vehicle import VehicleParams, vehicle_model
-from sweep.runner import build
+from models.wheel_rail import WheelRailParams
+from sweep.engine.run import build
 
 
 @functools.cache

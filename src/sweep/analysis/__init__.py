@@ -2,31 +2,31 @@
 
 xarray in, xarray out. Reads any finished store (grid or adaptive search, any preset) and
 imports nothing from the dispatch side (no dask.distributed, ray, hydra, omegaconf, nor
-``sweep.config``, ``sweep.runner``, ``sweep.backends``, ``sweep.case``, ``sweep.grid``; an
+``sweep.config``, ``sweep.engine``, ``sweep.backends``, ``sweep.studies``, ``sweep.cli``; an
 import-linter contract in pyproject.toml checks it), so it runs in a notebook on a store copied
 from a cluster. Definitions, bootstrap scheme and fit rules: docs/analysis.md.
 """
 
 from sweep.analysis.fit import (
-                                PAPER,
-                                eq2_curve,
-                                eq2_paper,
-                                fit_eq2,
-                                fit_interaction,
-                                fit_theta_c,
-                                leave_one_wave_out,
-                                multiple_factor,
+    PAPER,
+    eq2_curve,
+    eq2_paper,
+    fit_eq2,
+    fit_interaction,
+    fit_theta_c,
+    leave_one_wave_out,
+    multiple_factor,
 )
 from sweep.analysis.limits import (
-                                coupled_limits,
-                                differential_limits,
-                                limit_index,
-                                open_limits,
-                                open_study,
-                                study_limits,
-                                theta_lim0,
-                                vibration_limits,
-                                write_limits,
+    coupled_limits,
+    differential_limits,
+    limit_index,
+    open_limits,
+    open_study,
+    study_limits,
+    theta_lim0,
+    vibration_limits,
+    write_limits,
 )
 from sweep.analysis.rsi import Limits, fitted_limits, rsi
 from sweep.analysis.stats import cluster_weights, limit_table, variation_stats

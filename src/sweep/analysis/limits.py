@@ -1,7 +1,7 @@
 """Derailment limits of every limit line of a study cube (xarray in, xarray out).
 
 A *limit line* is the ladder of one study along which derailment is sought (``step`` for the
-vibration and coupled studies, ``angle`` for the differential study; see :mod:`sweep.search`).
+vibration and coupled studies, ``angle`` for the differential study; see :mod:`sweep.engine.search`).
 Definitions used everywhere in the analysis:
 
 * **limit** of a line: its smallest ladder step whose case derailed *with status ok*

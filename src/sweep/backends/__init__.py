@@ -1,6 +1,6 @@
 """Execution backends: run batches of cases on a laptop, an existing scheduler, SLURM/PBS or Ray.
 
-One small interface hides every backend (DESIGN §3)::
+One small interface hides every backend (docs/architecture.md, docs/clusters.md)::
 
     with open_backend(ClusterSpec(kind="local")) as be:
         be.warmup(compile_kernels)                    # once in every worker process

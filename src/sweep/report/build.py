@@ -58,7 +58,7 @@ def store_summary(ds: xr.Dataset, lim: xr.Dataset, path: Path) -> dict:
     st = np.asarray(ds["status"].values)
     counts = {name: int(np.sum(st == code)) for code, name in STATUS_NAMES.items()}
     return {
-        "path": str(path), "search": ds.attrs.get("search"), "preset": ds.attrs.get("preset"),
+        "path": path.name, "search": ds.attrs.get("search"), "preset": ds.attrs.get("preset"),
         "config_hash": ds.attrs.get("config_hash"), "code_version": ds.attrs.get("code_version"),
         "grid": {d: int(n) for d, n in ds["status"].sizes.items()},
         "status_counts": counts, "n_lines": int(lim["censored"].size),
@@ -335,6 +335,16 @@ def _blocks(rep: dict) -> list[tuple]:
                        "Narita, Goto, QR of RTRI 62(2), 2021. Our vehicle, structure and "
                        "contact models are our own (see docs/vehicle-model.md), so the numbers "
                        "differ from the paper's; the table says by how much.")]
+    codes = rep.get("code_versions") or []
+    if len(codes) == 1:
+        b.append(("p", f"Code version of every store: `{codes[0]}`."))
+    prov = rep.get("provenance") or {}
+    if prov.get("command"):
+        b.append(("p", f"Made by `{prov['command']}`."))
+    if prov.get("dirty_diff_sha256"):
+        b.append(("p", "**Made from an uncommitted tree** (diff SHA-256 "
+                  f"`{prov['dirty_diff_sha256'][:16]}`): these numbers are not those of any "
+                  "commit."))
     for n in rep["notes"]:
         b.append(("p", f"Note: {n}"))
     b.append(("h", 2, "Headline numbers beside the paper"))
@@ -462,7 +472,8 @@ def _figures(out_dir: Path, parts: dict, limits: dict) -> list[tuple[str, str]]:
 
 def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: float = 0.05,
             tau_interaction: float = 0.10, figures: bool = True,
-            report_dir: Path | str | None = None) -> dict:
+            report_dir: Path | str | None = None, out_label: str | None = None,
+            provenance: dict | None = None) -> dict:
     """Analyse the study stores in ``out_dir``: limits, statistics, fits, figures, report.
 
     Writes ``<out_dir>/<study>-limits.zarr`` for each study store found, ``figures/*.png|svg``,
@@ -484,6 +495,12 @@ def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: floa
     report_dir : Path or str, optional
         Where the limits stores, figures and report go (default ``out_dir``; e.g. to keep a
         read-only results folder untouched).
+    out_label : str, optional
+        How the report names ``out_dir`` (default: the path as given). A committed report uses
+        a label, so it names no folder of one machine.
+    provenance : dict, optional
+        Extra provenance for the report's header (e.g. the command that made it and the hash
+        of an uncommitted diff), stored under ``"provenance"`` in report.json.
 
     Returns
     -------
@@ -527,9 +544,15 @@ def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: floa
             "exceedance_fitted_curve")
     for k in keys:
         head.setdefault(k, None)
+    codes = sorted({str(st.get("code_version")) for st in studies.values() if st.get("present")})
+    if len(codes) > 1:
+        notes.append(f"the stores were written by {len(codes)} code versions ({'; '.join(codes)}); "
+                     "rerun them from one clean commit to compare like with like")
     rep: dict[str, Any] = {
-        "out_dir": str(out_dir),
-        "report_dir": str(dest),
+        "out_dir": out_label if out_label is not None else str(out_dir),
+        "report_dir": "." if out_label is not None else str(dest),  # "." : beside this file
+        "code_versions": codes,
+        "provenance": provenance or {},
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "settings": {"n_boot": n_boot, "seed": seed, "tau_eq2": tau_eq2,
                      "tau_interaction": tau_interaction, "ci_level": F.CI_LEVEL,
@@ -546,3 +569,18 @@ def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: floa
     write_markdown(rep, dest / "report.md")
     write_html(rep, dest / "report.html")
     return rep
+
+
+def summary(rep: dict) -> str:
+    """A few lines for the terminal: the headline numbers beside the paper's."""
+    lines = [f"railsweep analyze: {rep['out_dir']} ({rep['timing_s']:.1f} s)"]
+    for r in rep["comparison"]:
+        ours = "n/a" if r["ours"] is None else (f"{r['ours']:.3g}" if isinstance(r["ours"], float)
+                                                else str(r["ours"]))
+        paper = r["paper"] if not isinstance(r["paper"], list) else \
+            "-".join(f"{p:g}" for p in r["paper"])
+        lines.append(f"  {r['quantity']:<66} ours {ours:>8}  paper {paper}")
+    for n in rep["notes"]:
+        lines.append(f"  note: {n}")
+    lines.append(f"  report: {Path(rep['report_dir']) / 'report.html'} (.md, .json)")
+    return "\n".join(lines)

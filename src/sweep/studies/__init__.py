@@ -1,9 +1,11 @@
 """The study registry: one module per study, found by discovery.
 
 Every module of this package that defines ``STUDY`` (an instance of
-:class:`sweep.studies.base.Study`) is a study: ``vibration`` (paper §3.1), ``differential``
-(§3.2) and ``coupled`` (§3.3). The ``study`` config group's schema
-(:class:`sweep.grid.StudySpec`) gets one field per registered study, with the study's
+:class:`sweep.studies.base.Study`) is a study: the paper's ``vibration`` (§3.1),
+``differential`` (§3.2) and ``coupled`` (§3.3), and ``sensitivity`` (Morris screening) and
+``line`` (the running check of a line section). The ``study`` config group's schema
+(:class:`sweep.studies.grid.StudySpec`, in :mod:`sweep.studies.grid` with the ``preset``
+schema and :func:`~sweep.studies.grid.plan`) gets one field per registered study, with the study's
 ``grid_schema``; ``conf/study/<name>.yaml`` holds its Table 1 axes.
 
 To add a study: write ``sweep/studies/<name>.py`` with a grid schema and a ``Study`` subclass
@@ -17,9 +19,12 @@ import functools
 import importlib
 import pkgutil
 
-from sweep.studies.base import PlanSettings, Study, StudyPlan
+from sweep.studies.base import Study
 
-__all__ = ["PlanSettings", "Study", "StudyPlan", "get", "names", "registry"]
+__all__ = ["Study", "get", "names", "registry"]
+
+# modules of this package that are not studies
+_NOT_STUDIES = ("base", "grid")
 
 # the paper's order first; any other study module follows alphabetically
 _ORDER = ("vibration", "differential", "coupled")
@@ -30,7 +35,7 @@ def registry() -> dict[str, Study]:
     """Name -> study, for every module of this package that defines ``STUDY``."""
     found: dict[str, Study] = {}
     for info in pkgutil.iter_modules(__path__):
-        if info.name.startswith("_") or info.name == "base":
+        if info.name.startswith("_") or info.name in _NOT_STUDIES:
             continue
         module = importlib.import_module(f"{__name__}.{info.name}")
         study = getattr(module, "STUDY", None)

@@ -1,4 +1,6 @@
-"""What every study provides (:class:`Study`), the cube layout (:class:`StudyPlan`) and helpers.
+"""What every study provides (:class:`Study`) and the helpers studies share.
+
+The cube layout a study plans (:class:`sweep.plan.StudyPlan`) lives in :mod:`sweep.plan`.
 
 A study is one module of :mod:`sweep.studies` that defines ``STUDY``, an instance of a
 :class:`Study` subclass. The study owns, in one place:
@@ -18,7 +20,6 @@ from __future__ import annotations
 
 import abc
 import dataclasses
-import itertools
 import math
 import zlib
 from dataclasses import dataclass
@@ -28,17 +29,10 @@ import numpy as np
 
 from models.params import ParameterError
 from models.units import MRAD_TO_RAD
+from sweep.plan import BATCH_TARGET_S, BatchPayload, PlanSettings, StudyContext, StudyPlan
 
 if TYPE_CHECKING:  # pragma: no cover
-    from sweep.case import BatchPayload, StudyContext
-
-# Measured cost of one case on this 2-core machine [s of CPU per simulated second], used for
-# batch sizing and the core-hour estimate of `railsweep plan`.
-# Measured on the quick preset (grid search, 2 LocalCluster workers, model at dt = 5e-4 s):
-# mean 0.037 / 0.021 / 0.024 s per case (runs that derail stop the vehicle early).
-COST_PER_SIM_SECOND: dict[str, float] = {"vibration": 0.0019, "differential": 0.0026,
-                                         "coupled": 0.0012}
-BATCH_TARGET_S = 20.0  # aim for batches of ~5-60 s of work
+    from sweep.plan import BatchPayload, StudyContext
 
 # Ensemble members (grid key ``members``; docs/sweep.md "Ensemble members"): member 0 is the
 # unperturbed case, member k > 0 draws its perturbation from a Generator seeded by
@@ -46,105 +40,6 @@ BATCH_TARGET_S = 20.0  # aim for batches of ~5-60 s of work
 MEMBER_SEED = 20211
 MEMBER_LATERAL_OFFSET = 0.5e-3  # half-width of the initial lateral offset draw [m]
 MEMBERS_MAX = 1000
-
-
-@dataclass(frozen=True)
-class PlanSettings:
-    """What a plan needs from outside its own grid.
-
-    Attributes
-    ----------
-    known_vehicles : list of str or None
-        Valid vehicle options; None = do not check.
-    default_span : float
-        Span of a shape label without one [m] (``track.span``).
-    boundary : float
-        Position of the first kink along the track [m] (``track.boundary_position``).
-    """
-
-    known_vehicles: list[str] | None = None
-    default_span: float = 10.0
-    boundary: float = 100.0
-
-
-@dataclass(frozen=True)
-class StudyPlan:
-    """The cube of one study: dims, coordinates, validity, chunks and batches.
-
-    Attributes
-    ----------
-    name : str
-        Study name.
-    dims : tuple of str
-        Dimension names, in store order.
-    coords : dict
-        Dimension coordinates (SI units; labels as str).
-    aux_coords : dict
-        Non-dimension coordinates: name -> (dims, values, attrs).
-    valid : ndarray of bool
-        Cells that are cases (False = padding, e.g. steps beyond a sine ladder).
-    line_dim : str
-        Dimension of the limit lines.
-    batch_dim : str
-        Dimension along which a chunk holds several lines.
-    chunks : tuple of int
-        Chunk shape (whole lines; ``lines_per_chunk`` along ``batch_dim``, 1 elsewhere).
-    case_seconds : float
-        Estimated cost of one case [s].
-    """
-
-    name: str
-    dims: tuple[str, ...]
-    coords: dict[str, np.ndarray]
-    aux_coords: dict[str, tuple[tuple[str, ...], np.ndarray, dict]]
-    valid: np.ndarray
-    line_dim: str
-    batch_dim: str
-    chunks: tuple[int, ...]
-    case_seconds: float
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Cube shape."""
-        return tuple(len(self.coords[d]) for d in self.dims)
-
-    @property
-    def n_cases(self) -> int:
-        """Number of cases (valid cells)."""
-        return int(self.valid.sum())
-
-    @property
-    def line_axis(self) -> int:
-        """Axis number of :attr:`line_dim`."""
-        return self.dims.index(self.line_dim)
-
-    @property
-    def n_lines(self) -> int:
-        """Number of limit lines."""
-        return int(np.prod(self.shape)) // self.shape[self.line_axis]
-
-    def blocks(self) -> list[tuple[int, ...]]:
-        """Chunk-grid indices of every block, in C order (one batch per block)."""
-        grid = [range(math.ceil(n / c)) for n, c in zip(self.shape, self.chunks, strict=True)]
-        return list(itertools.product(*grid))
-
-    def block_slices(self, block: tuple[int, ...]) -> tuple[slice, ...]:
-        """Index slices of one block (the last block along a dim may be short)."""
-        return tuple(slice(b * c, min((b + 1) * c, n))
-                     for b, c, n in zip(block, self.chunks, self.shape, strict=True))
-
-    def block_cases(self, block: tuple[int, ...]) -> int:
-        """Number of valid cases in a block."""
-        return int(self.valid[self.block_slices(block)].sum())
-
-    def coord(self, dim: str, i: int) -> Any:
-        """Coordinate value of index ``i`` along ``dim``."""
-        return self.coords[dim][i].item()
-
-    @property
-    def core_seconds(self) -> float:
-        """Estimated cost of the full grid [core-s]."""
-        return self.n_cases * self.case_seconds
 
 
 class Study(abc.ABC):

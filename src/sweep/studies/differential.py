@@ -15,11 +15,9 @@ import numpy as np
 
 from models.params import Validated, quantity
 from models.units import KMH_TO_M_S, MRAD_TO_RAD
+from sweep.plan import COST_PER_SIM_SECOND, PlanSettings, StudyPlan
 from sweep.studies.base import (
-    COST_PER_SIM_SECOND,
-    PlanSettings,
     Study,
-    StudyPlan,
     capped_t_end,
     check_nonempty,
     check_vehicles,

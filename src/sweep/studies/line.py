@@ -24,7 +24,8 @@ import numpy as np
 
 from models.params import ParameterError, Validated, quantity
 from models.units import KMH_TO_M_S
-from sweep.studies.base import PlanSettings, Study, StudyPlan, capped_t_end, lines_per_chunk
+from sweep.plan import PlanSettings, StudyPlan
+from sweep.studies.base import Study, capped_t_end, lines_per_chunk
 
 # Measured cost of one case on this shared 2-core machine (car over ~6 s of the line; the
 # factor's line responses are cached per worker, a miss costs ~0.1-0.2 s more) [s].

@@ -31,10 +31,9 @@ import numpy as np
 
 from models.params import ParameterError, Validated, quantity
 from models.units import GAL_TO_M_S2, KMH_TO_M_S, MRAD_TO_RAD
+from sweep.plan import PlanSettings, StudyPlan
 from sweep.studies.base import (
-    PlanSettings,
     Study,
-    StudyPlan,
     capped_t_end,
     check_nonempty,
     check_vehicles,
@@ -204,8 +203,8 @@ def morris_plan(g: SensitivityGrid) -> np.ndarray:
 
 
 def _field_meta(group: str, name: str) -> dict:
-    from models.contact import WheelRailParams
     from models.vehicle import VehicleParams
+    from models.wheel_rail import WheelRailParams
 
     cls = VehicleParams if group == "vehicle" else WheelRailParams
     fields = {f.name: f for f in dataclasses.fields(cls)}

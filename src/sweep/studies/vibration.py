@@ -21,11 +21,9 @@ import numpy as np
 from models.params import ParameterError, Validated, quantity
 from models.simulate import SPEED_MAX
 from models.units import GAL_TO_M_S2, KMH_TO_M_S, M_S_TO_KMH
+from sweep.plan import COST_PER_SIM_SECOND, PlanSettings, StudyPlan
 from sweep.studies.base import (
-    COST_PER_SIM_SECOND,
-    PlanSettings,
     Study,
-    StudyPlan,
     capped_t_end,
     check_nonempty,
     check_vehicles,

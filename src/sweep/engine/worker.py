@@ -1,6 +1,6 @@
 """Run one batch of cases in a worker: :func:`run_batch` (a top-level, picklable function).
 
-A batch is one store chunk: a few whole limit lines (see :mod:`sweep.grid`). The worker builds
+A batch is one store chunk: a few whole limit lines (see :mod:`sweep.studies.grid`). The worker builds
 each case's inputs from the small, picklable :class:`StudyContext` (frozen parameter objects and
 the grid spec) and the block's coordinates, calls :func:`models.simulate.simulate`, and returns
 the per-case scalars as chunk-shaped arrays in a :class:`BatchResult`. Workers never write to the
@@ -9,7 +9,7 @@ store; the driver does, as results arrive.
 Each case is timed (``wall_time``, includes building its input). An exception in one case does
 not stop the batch: the case gets status ``failed`` and the exception text as its reason; a
 simulation that reports ``status='unstable'`` gets status ``unstable``. Along each line the
-search (:mod:`sweep.search`) decides which cases run; the others are marked ``skipped``.
+search (:mod:`sweep.engine.search`) decides which cases run; the others are marked ``skipped``.
 """
 
 from __future__ import annotations
@@ -19,146 +19,22 @@ import math
 import os
 import socket
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from sweep import studies
-from sweep.schema import (  # noqa: F401 - re-exported for callers of sweep.case
+from sweep.plan import DEFAULT_MODEL, BatchPayload, BatchResult, StudyContext, StudyPlan
+from sweep.schema import (
     ABSENT,
     FAILED,
     FLOAT_VARS,
-    MISSING,
     OK,
     SKIPPED,
-    STATUS_NAMES,
     UNSTABLE,
 )
-from sweep.studies.base import StudyPlan
-
-DEFAULT_MODEL = "models.simulate:simulate"
 
 _WARM = False
-
-
-@dataclass(frozen=True)
-class StudyContext:
-    """What a worker needs besides the block coordinates (small and picklable).
-
-    Attributes
-    ----------
-    study : str
-        Study name.
-    grid : Any
-        The study's grid spec (:mod:`sweep.grid`).
-    vehicles : dict
-        Vehicle option name -> frozen ``VehicleParams``.
-    contact, structure, track, wave, solver : Any
-        Frozen base parameter objects of the config (``WheelRailParams``, ``StructureParams``,
-        ``TrackParams``, ``WaveSpec``, ``SolverSpec``).
-    search : str
-        ``'grid'`` or ``'adaptive'``.
-    model : str
-        ``"module:function"`` with the signature of :func:`models.simulate.simulate`.
-    lead_axle : dict
-        Vehicle name -> position of its leading wheelset at t = 0 along the track [m].
-    """
-
-    study: str
-    grid: Any
-    vehicles: dict
-    contact: Any
-    structure: Any
-    track: Any
-    wave: Any
-    solver: Any
-    search: str = "grid"
-    model: str = DEFAULT_MODEL
-    lead_axle: dict = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class BatchPayload:
-    """One batch: the context, the block index and the block's coordinates.
-
-    Attributes
-    ----------
-    context : StudyContext
-        Shared parameters.
-    block : tuple of int
-        Chunk-grid index of the block.
-    slices : tuple of slice
-        Index ranges of the block in the cube.
-    dims : tuple of str
-        Cube dims.
-    line_dim : str
-        Dimension of the limit lines.
-    coords : dict
-        Coordinates of the block (dim -> 1-D array).
-    amplitude : ndarray or None
-        Vibration: amplitude(wave, step) of the block [m/s^2]; coupled: amplitude(step).
-    valid : ndarray of bool
-        Which cells of the block are cases.
-    """
-
-    context: StudyContext
-    block: tuple[int, ...]
-    slices: tuple[slice, ...]
-    dims: tuple[str, ...]
-    line_dim: str
-    coords: dict
-    amplitude: np.ndarray | None
-    valid: np.ndarray
-
-
-@dataclass
-class BatchResult:
-    """Outputs of one batch, chunk-shaped.
-
-    Attributes
-    ----------
-    study : str
-        Study name.
-    block : tuple of int
-        Chunk-grid index.
-    slices : tuple of slice
-        Index ranges in the cube.
-    derailed : ndarray of bool
-        Derailment flags.
-    values : dict
-        Float outputs (:data:`FLOAT_VARS`) [SI units], NaN where not run.
-    status : ndarray of uint8
-        Status codes (:data:`STATUS_NAMES`).
-    limit_index : ndarray of int32
-        Per line: smallest derailing step index, -1 if none.
-    monotone : ndarray of bool
-        Per line: the evaluated cases are consistent with a monotone line.
-    reasons : list
-        ``(index tuple within the block, status code, reason)`` of every unstable/failed case.
-    n_run : int
-        Cases simulated.
-    host : str
-        Worker host and pid.
-    model_version : str
-        The worker's models source hash (``models._jit.SOURCE_HASH``): the code that ran it.
-    compile_target : str
-        The worker's Numba CPU target (:func:`models._jit.compile_target`, as sorted JSON).
-    """
-
-    study: str
-    block: tuple[int, ...]
-    slices: tuple[slice, ...]
-    derailed: np.ndarray
-    values: dict
-    status: np.ndarray
-    limit_index: np.ndarray
-    monotone: np.ndarray
-    reasons: list = field(default_factory=list)
-    n_run: int = 0
-    host: str = ""
-    model_version: str = ""
-    compile_target: str = ""
 
 
 def load_model(path: str):
@@ -231,7 +107,7 @@ def run_batch(payload: BatchPayload) -> BatchResult:
     BatchResult
         Chunk-shaped outputs; skipped and padding cells hold NaN / False.
     """
-    from sweep.search import walk_line
+    from sweep.engine.search import walk_line
 
     ctx = payload.context
     warmup(ctx.model)

@@ -1,8 +1,8 @@
-"""``railsweep verify``: check (and repair) the result stores under ``out=``.
+"""Check (and repair) the result stores under ``out=`` (the engine of ``railsweep verify``).
 
 A block (one chunk of whole limit lines, one batch) is *done* once its ``status`` chunk exists:
 the driver writes the data chunks first, then the reasons, then ``status``
-(:meth:`sweep.store.StudyStore.write`). For every done block of every ``*.zarr`` under ``out=``
+(:meth:`sweep.engine.store.StudyStore.write`). For every done block of every ``*.zarr`` under ``out=``
 the check finds:
 
 * **missing chunk**: a per-case or per-line variable has no chunk file (Zarr would silently read
@@ -29,7 +29,6 @@ cheap part (chunk files of done blocks exist) on every resume and resets what it
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import math
@@ -42,24 +41,19 @@ from typing import Any
 import numpy as np
 
 from sweep.config import ConfigError
+from sweep.engine.store import reasons_path, stored_targets, stored_versions, target_label
 from sweep.schema import (
     ABSENT,
+    COMPILE_TARGET,
     FAILED,
     LINE_VARIABLES,
     MISSING,
+    MODEL_VERSION,
     OK,
     SKIPPED,
     STATUS_NAMES,
     UNSTABLE,
     VARIABLES,
-)
-from sweep.store import (
-    COMPILE_TARGET,
-    MODEL_VERSION,
-    reasons_path,
-    stored_targets,
-    stored_versions,
-    target_label,
 )
 
 RUN_CODES = (OK, UNSTABLE, FAILED)
@@ -458,7 +452,7 @@ def verify(out: str | Path, repair: bool = False, force_unlock: bool = False,
     file : file, optional
         Where the table goes (stdout).
     """
-    from sweep.lock import StoreLock, lock_path, read_lock
+    from sweep.engine.lock import StoreLock, lock_path, read_lock
 
     file = file or sys.stdout
     out = Path(out)
@@ -496,12 +490,3 @@ def verify(out: str | Path, repair: bool = False, force_unlock: bool = False,
     for line in details:
         print(line, file=file)
     return 1 if left else 0
-
-
-def verify_command(overrides: list[str], args: argparse.Namespace) -> int:
-    """``railsweep verify out=DIR [repair=true] [force_unlock=true]``: check the stores."""
-    from sweep.config import compose
-    from sweep.runner import out_dir
-
-    cfg = compose(overrides)
-    return verify(out_dir(cfg), repair=bool(cfg.repair), force_unlock=bool(cfg.force_unlock))

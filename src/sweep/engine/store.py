@@ -32,9 +32,9 @@ still have missing cases (:meth:`StudyStore.missing_blocks`).
 Integrity (issue 11): every array is written with a CRC32C codec after Zstd, so a corrupt chunk
 raises on read instead of returning data; every chunk of a written block is stored, even when it
 holds only fill values (``write_empty_chunks=True``), so a chunk file missing from a done block
-is a fault that :mod:`sweep.verify` can see; a store records the models version of every case and
+is a fault that :mod:`sweep.engine.verify` can see; a store records the models version of every case and
 refuses a resume by a different one unless ``allow_model_change=true``; one driver per store
-(:mod:`sweep.lock`).
+(:mod:`sweep.engine.lock`).
 
 Compile targets (issue 20): Numba compiles for the host CPU, and round-off differs between CPU
 targets, so a chaotic near-limit case can derail a step earlier or later on another target.
@@ -58,9 +58,9 @@ from typing import Any
 
 import numpy as np
 
-from sweep.case import BatchResult, compile_target_json
 from sweep.config import ConfigError, RailsweepConfig
-from sweep.grid import StudyPlan
+from sweep.engine.worker import compile_target_json
+from sweep.plan import BatchResult, StudyPlan
 from sweep.provenance import code_version, package_versions
 from sweep.schema import (
     COMPILE_TARGET,
@@ -99,17 +99,6 @@ def chunk_codecs() -> tuple:
     from zarr.codecs import Crc32cCodec, ZstdCodec
 
     return (ZstdCodec(level=0), Crc32cCodec())
-
-
-def run_batch_versioned(payload: Any) -> BatchResult:
-    """:func:`sweep.case.run_batch` that stamps the worker's :func:`models_version` on the result.
-
-    The backends run this on the workers, so a store records the models code that computed each
-    batch, not the driver's (a cluster node with a stale install is caught at write time).
-    """
-    from sweep.case import run_batch
-
-    return run_batch(payload)  # run_batch stamps BatchResult.model_version in the worker
 
 
 def study_hash(cfg: RailsweepConfig, study: str) -> str:
@@ -276,21 +265,6 @@ class StudyStore:
                 out.append(b)
         return out
 
-    def damaged_blocks(self, deep: bool = False) -> list[tuple[int, ...]]:
-        """Done blocks with a fault (:func:`sweep.verify.check_store`).
-
-        ``deep=False`` is the cheap check of a resume: every chunk file of a done block exists.
-        """
-        from sweep.verify import check_store
-
-        return check_store(self.path, deep=deep).damaged_blocks
-
-    def reset_blocks(self, blocks: list[tuple[int, ...]]) -> None:
-        """Make ``blocks`` missing again (all their chunks and reasons removed, status first)."""
-        from sweep.verify import reset_blocks
-
-        reset_blocks(self.path, blocks)
-
     def _check_aligned(self, slices: tuple[slice, ...]) -> None:
         for s, c, n, d in zip(slices, self.plan.chunks, self.plan.shape, self.plan.dims,
                               strict=True):
@@ -301,8 +275,9 @@ class StudyStore:
     def write(self, r: BatchResult) -> None:
         """Write one finished batch: whole chunks; data, then reasons, then status.
 
-        The batch's models version (``r.model_version``, stamped by :func:`run_batch_versioned`;
-        this process's :func:`models_version` if absent) is recorded per case with the data.
+        The batch's models version and compile target (``r.model_version``,
+        ``r.compile_target``, stamped by the worker's :func:`sweep.engine.worker.run_batch`;
+        this process's if absent) are recorded per case with the data.
 
         Raises
         ------

@@ -21,19 +21,26 @@ from collections.abc import Callable
 
 from sweep.config import describe_errors
 
-# command -> (module, function, one-line help). Each function takes (overrides, args) -> int,
-# and may provide ``<function>_arguments(parser)`` in the same module for extra flags.
+# command -> (module, function, one-line help): one module of this package per command. Each
+# function takes (overrides, args) -> int, and may provide ``<function>_arguments(parser)`` in
+# the same module for extra flags.
 COMMANDS: dict[str, tuple[str, str, str]] = {
-    "respond": ("sweep.single", "respond_command", "one wave on one structure: response indices as JSON"),
-    "simulate": ("sweep.single", "simulate_command", "one vehicle-structure run: derailment, indices (JSON)"),
-    "waves": ("sweep.single", "waves_command", "list the built-in waves"),
-    "config": ("sweep.single", "config_command", "print the resolved config for the given overrides"),
-    "plan": ("sweep.runner", "plan_command", "per-study dims, case counts, batches and a core-hour estimate"),
-    "run": ("sweep.runner", "run_command", "run or resume the sweep of the selected studies (Zarr stores)"),
-    "analyze": ("sweep.report.commands", "analyze_command", "limits, fits, figures, report of out="),
-    "rsi": ("sweep.report.commands", "rsi_command", "Running Safety Index of one location (JSON)"),
-    "verify": ("sweep.verify", "verify_command", "check the stores in out=; repair=true resets bad chunks"),
-    "line": ("sweep.line.command", "line_command",
+    "respond": ("sweep.cli.respond", "respond_command",
+                "one wave on one structure: response indices as JSON"),
+    "simulate": ("sweep.cli.simulate", "simulate_command",
+                 "one vehicle-structure run: derailment, indices (JSON)"),
+    "waves": ("sweep.cli.waves", "waves_command", "list the built-in waves"),
+    "config": ("sweep.cli.config", "config_command",
+               "print the resolved config for the given overrides"),
+    "plan": ("sweep.cli.plan", "plan_command",
+             "per-study dims, case counts, batches and a core-hour estimate"),
+    "run": ("sweep.cli.run", "run_command",
+            "run or resume the sweep of the selected studies (Zarr stores)"),
+    "analyze": ("sweep.cli.analyze", "analyze_command", "limits, fits, figures, report of out="),
+    "rsi": ("sweep.cli.rsi", "rsi_command", "Running Safety Index of one location (JSON)"),
+    "verify": ("sweep.cli.verify", "verify_command",
+               "check the stores in out=; repair=true resets bad chunks"),
+    "line": ("sweep.cli.line", "line_command",
              "screen a line section (RSI), run the full check, Fig. 11 report"),
 }
 
@@ -98,6 +105,3 @@ def main(argv: list[str] | None = None) -> int:
         print(f"railsweep {args.command}: interrupted", file=sys.stderr)
         return 130
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -1,4 +1,5 @@
-"""Figures for single runs and studies (matplotlib, Agg backend; display units at this edge)."""
+"""Figures of single runs: ``respond --plot`` and ``simulate --plot`` (matplotlib, Agg backend;
+display units at this edge)."""
 
 from __future__ import annotations
 
@@ -61,53 +62,6 @@ def plot_response(resp, indices, path: str | Path, title: str = "") -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def histories_dataset(result, cfg=None):
-    """Time histories of a simulate run as an :class:`xarray.Dataset` (SI units).
-
-    Parameters
-    ----------
-    result : models.simulate.Result
-        A run made with ``histories=True``.
-    cfg : sweep.config.RailsweepConfig, optional
-        Its config; the resolved YAML and hash go into the attributes.
-    """
-    import xarray as xr
-
-    from sweep.provenance import provenance_attrs
-
-    h = result.histories
-    if h is None:
-        raise ValueError("the run has no histories; call simulate(..., histories=True)")
-    t = h["time"]
-    spec = {
-        "lateral": (("time", "wheelset"), "m", "wheel-rail lateral relative displacement"),
-        "lift": (("time", "wheel"), "m", "wheel lift off the rail"),
-        "Q": (("time", "wheel"), "N", "wheel-rail lateral force"),
-        "P": (("time", "wheel"), "N", "wheel-rail vertical force"),
-        "body_y": (("time",), "m", "car body lateral displacement"),
-        "body_roll": (("time",), "rad", "car body roll angle"),
-        "body_z": (("time",), "m", "car body vertical displacement"),
-        "structure_disp": (("time",), "m", "structure top displacement relative to the base"),
-        "structure_acc": (("time",), "m/s2", "structure top absolute acceleration"),
-    }
-    data = {}
-    for name, (dims, units, long_name) in spec.items():
-        if name in h:
-            data[name] = xr.Variable(dims, np.asarray(h[name]), {"units": units, "long_name": long_name})
-    ds = xr.Dataset(data, coords={"time": ("time", t, {"units": "s", "long_name": "time"})})
-    if "wheelset" in ds.dims:
-        ds = ds.assign_coords(wheelset=np.arange(1, ds.sizes["wheelset"] + 1))
-    if "wheel" in ds.dims:
-        n = ds.sizes["wheel"]
-        ds = ds.assign_coords(wheel=[f"{i // 2 + 1}{'LR'[i % 2]}" for i in range(n)])
-    scalars = {k: (float(v) if isinstance(v, float | int | np.floating) else str(v))
-               for k, v in result.scalars().items()}
-    ds.attrs.update({f"result_{k}": v for k, v in scalars.items()})
-    if cfg is not None:
-        ds.attrs.update(provenance_attrs(cfg))
-    return ds
 
 
 def plot_simulation(result, path: str | Path, title: str = "") -> Path:

@@ -106,24 +106,25 @@ def line_overrides(overrides: list[str]) -> tuple[list[str], dict]:
 
 def line_command(overrides: list[str], args: argparse.Namespace) -> int:
     """Screening, running check and report of one line (see the module docstring)."""
-    from sweep import runner
     from sweep.analysis.rsi import Limits, fitted_limits
-    from sweep.line.report import write_report
+    from sweep.config import out_dir
+    from sweep.engine.run import build, run
+    from sweep.engine.store import open_result
     from sweep.line.screening import screen
-    from sweep.store import open_result
+    from sweep.report.line import write_report
     from sweep.studies.line import line_file, loaded_line
 
     t_all = time.perf_counter()
     ovs, keys = line_overrides(list(overrides))
-    cfg, _, _ = runner.build(ovs)  # validates everything, reads the line file
+    cfg, _, _ = build(ovs)  # validates everything, reads the line file
     grid = cfg.study.line
     lf = line_file(grid)
     ovs.append(f"study.line.csv_sha256={lf.sha256}")
     if not any(o.startswith("out=") for o in ovs):
         ovs.append(f"out={Path('results') / 'line' / grid.name}")
-    cfg, _, _ = runner.build(ovs)
+    cfg, _, _ = build(ovs)
     grid = cfg.study.line
-    out = runner.out_dir(cfg)
+    out = out_dir(cfg)
     limits = fitted_limits(keys["limits"]) if keys["limits"] else Limits()
     t0 = time.perf_counter()
     line = loaded_line(grid, cfg.track)
@@ -155,7 +156,7 @@ def line_command(overrides: list[str], args: argparse.Namespace) -> int:
     check = None
     if keys["precise"]:
         t0 = time.perf_counter()
-        runner.run(ovs, quiet=bool(getattr(args, "quiet", False)))
+        run(ovs, quiet=bool(getattr(args, "quiet", False)))
         timings["running check"] = time.perf_counter() - t0
         check = open_result(out / "line.zarr")
     timings["total"] = time.perf_counter() - t_all

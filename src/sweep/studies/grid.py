@@ -1,4 +1,4 @@
-"""Study grids (paper Table 1) -> :class:`Plan`: dims, coordinates, case counts and batches.
+"""Study grids (paper Table 1) -> :class:`sweep.plan.Plan`: dims, coordinates, counts, batches.
 
 Pure: no I/O, no simulation. ``railsweep plan`` prints what :func:`plan` returns. Each study's
 grid schema, cube and case inputs live in its own module of :mod:`sweep.studies`; this module
@@ -26,22 +26,7 @@ from typing import Any
 
 from models.params import ParameterError, Validated
 from sweep import studies
-from sweep.studies.base import (  # noqa: F401 - re-exported
-    BATCH_TARGET_S,
-    COST_PER_SIM_SECOND,
-    PlanSettings,
-    StudyPlan,
-    khy_value,
-    parse_shape,
-)
-from sweep.studies.coupled import CoupledGrid  # noqa: F401 - re-exported
-from sweep.studies.differential import (  # noqa: F401 - re-exported
-    DEFAULT_ANGLES,
-    DEFAULT_SHAPES,
-    DifferentialGrid,
-    differential_duration,
-)
-from sweep.studies.vibration import DEFAULT_WAVES, VibrationGrid, sine_label  # noqa: F401
+from sweep.plan import Plan, PlanSettings
 
 SEARCHES: tuple[str, ...] = ("grid", "adaptive")
 STUDIES: tuple[str, ...] = studies.names()
@@ -86,37 +71,6 @@ class PresetSpec:
 
     name: str = "paper"
     description: str = ""
-
-
-@dataclass(frozen=True)
-class Plan:
-    """Everything ``railsweep run`` will do: one :class:`StudyPlan` per study."""
-
-    studies: dict[str, StudyPlan]
-    search: str
-    preset: str
-
-    @property
-    def n_cases(self) -> int:
-        """Total number of cases."""
-        return sum(s.n_cases for s in self.studies.values())
-
-    @property
-    def core_hours(self) -> float:
-        """Estimated cost of all grids [core-h] (adaptive search needs fewer cases)."""
-        return sum(s.core_seconds for s in self.studies.values()) / 3600.0
-
-    def describe(self) -> str:
-        """Human summary: per-study dims, counts, chunks and the cost estimate."""
-        lines = [f"preset={self.preset} search={self.search}"]
-        for s in self.studies.values():
-            dims = " x ".join(f"{d}({n})" for d, n in zip(s.dims, s.shape, strict=True))
-            lines.append(f"{s.name:<13}{s.n_cases:>9,} cases = {dims}")
-            lines.append(f"{'':13}line={s.line_dim}  chunk={s.chunks}  batches={len(s.blocks())}"
-                         f"  ~{s.case_seconds:.2g} s/case  ~{s.core_seconds / 3600:.3g} core-h")
-        lines.append(f"{'total':<13}{self.n_cases:>9,} cases  ~{self.core_hours:.3g} core-h "
-                     "(grid search; per-case time from sweep.studies.base.COST_PER_SIM_SECOND)")
-        return "\n".join(lines)
 
 
 def plan(study: Any, search: str = "grid", preset: str = "paper",

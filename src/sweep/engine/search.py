@@ -3,8 +3,8 @@
 A *limit line* is the ladder of one study along which the derailment limit is sought: the
 amplitude ladder (``step``) of one vehicle-khy-feq-wave (vibration) or speed-shape-angle-
 frequency-phase (coupled), the angle ladder of one vehicle-speed-shape (differential). The
-limit is the smallest step whose case derails with status ``ok`` (:func:`limit_index`; the
-analysis uses the same function on every store).
+limit is the smallest step whose case derails with status ``ok``
+(:func:`sweep.analysis.limits.limit_index`; the analysis uses the same function on every store).
 
 ``grid`` runs every step. ``adaptive`` finds the same limit with far fewer cases. Derailment
 is not strictly monotone along a line: near the limit an isolated derailing step can sit up to
@@ -132,15 +132,3 @@ def _bisect(d, lo: int, hi: int) -> int:
         else:
             lo = mid
     return hi
-
-
-def limit_index(ds, dim: str):
-    """Smallest index along ``dim`` whose case derailed with status ok; -1 where none.
-
-    Kept here for existing imports; the analysis layer owns it:
-    :func:`sweep.analysis.limits.limit_index` (imported lazily, so workers that import this
-    module do not load the analysis).
-    """
-    from sweep.analysis.limits import limit_index as _limit_index
-
-    return _limit_index(ds, dim)

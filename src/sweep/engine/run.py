@@ -1,4 +1,4 @@
-"""``railsweep plan`` and ``railsweep run``: config -> plan -> batches on a backend -> stores.
+"""The sweep driver behind ``railsweep run``: config -> plan -> batches on a backend -> stores.
 
 ``railsweep run`` with no arguments runs the ``quick`` preset of all three studies on a Dask
 LocalCluster and writes ``results/quick/{vibration,differential,coupled}.zarr``. Keys::
@@ -12,24 +12,24 @@ LocalCluster and writes ``results/quick/{vibration,differential,coupled}.zarr``.
 Everything is validated before the first case runs (unknown vehicle, feq <= 0, khmax < khy, an
 empty axis, an unknown cluster ... give one line and exit code 2). Rerunning the same command
 resumes: only blocks with missing cases run, and the final stores equal an uninterrupted run.
-A run holds ``<study>.zarr.lock`` of each store it writes (:mod:`sweep.lock`), refuses a store
+A run holds ``<study>.zarr.lock`` of each store it writes (:mod:`sweep.engine.lock`), refuses a store
 written by another models version unless ``allow_model_change=true``, and on resume resets done
-blocks whose chunk files are missing (:mod:`sweep.verify`) so they are recomputed.
+blocks whose chunk files are missing (:mod:`sweep.engine.verify`) so they are recomputed.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
 from pathlib import Path
 
 from sweep import studies
-from sweep.case import DEFAULT_MODEL, StudyContext, lead_axle_position
-from sweep.config import RailsweepConfig, compose, group_options
-from sweep.grid import Plan, plan
+from sweep.config import RailsweepConfig, compose, group_options, out_dir
+from sweep.engine.worker import lead_axle_position
+from sweep.plan import DEFAULT_MODEL, Plan, StudyContext
 from sweep.schema import FAILED, OK, SKIPPED, UNSTABLE
+from sweep.studies.grid import plan
 
 
 def _vehicle_params(cfg: RailsweepConfig, overrides: list[str], names: set[str]) -> dict:
@@ -73,38 +73,8 @@ def build(overrides: list[str]) -> tuple[RailsweepConfig, Plan, dict[str, StudyC
     return cfg, p, contexts
 
 
-def out_dir(cfg: RailsweepConfig) -> Path:
-    """Output folder: ``out=`` or ``results/<preset>``."""
-    return Path(cfg.out) if cfg.out else Path("results") / cfg.preset.name
-
-
-def plan_command(overrides: list[str], args: argparse.Namespace) -> int:
-    """Print the per-study dims, case counts, batches and a core-hour estimate."""
-    cfg, p, _ = build(overrides)
-    print(p.describe())
-    print(f"stores under {out_dir(cfg)}/ : " + ", ".join(f"{n}.zarr" for n in p.studies))
-    from sweep.store import describe_versions
-
-    existing = sorted(out_dir(cfg).glob("*.zarr")) if out_dir(cfg).is_dir() else []
-    for path in existing:
-        try:
-            print(f"  existing {describe_versions(path)}")
-        except Exception:  # noqa: BLE001 - plan only reports; verify diagnoses
-            print(f"  existing {path.name}: not a readable store")
-    return 0
-
-
-def run_command(overrides: list[str], args: argparse.Namespace) -> int:
-    """Run (or resume) the sweep of the selected studies; print a summary."""
-    return run(overrides, quiet=bool(getattr(args, "quiet", False)))
-
-
-def run_command_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
 def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> int:
-    """Run the sweep described by ``overrides`` (see :func:`run_command`).
+    """Run the sweep described by ``overrides`` (``railsweep run``, :mod:`sweep.cli.run`).
 
     Parameters
     ----------
@@ -118,10 +88,11 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
     from tqdm import tqdm
 
     from sweep.backends import open_backend
-    from sweep.case import make_payloads
     from sweep.config import ConfigError
-    from sweep.lock import StoreLock
-    from sweep.store import open_store, run_batch_versioned
+    from sweep.engine.lock import StoreLock
+    from sweep.engine.store import open_store
+    from sweep.engine.verify import check_store, reset_blocks
+    from sweep.engine.worker import make_payloads, run_batch
 
     t_start = time.perf_counter()
     cfg, p, contexts = build(overrides)
@@ -140,12 +111,12 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
                                    allow_model_change=bool(cfg.allow_model_change))
                   for name, sp in p.studies.items()}
         for store in stores.values():  # the cheap integrity check of a resume
-            damaged = store.damaged_blocks()
+            damaged = check_store(store.path, deep=False).damaged_blocks
             if damaged:
                 print(f"railsweep run: {store.path.name}: {len(damaged)} done block(s) with "
                       "missing chunk files; resetting them to recompute (railsweep verify "
                       "for details)", file=sys.stderr)
-                store.reset_blocks(damaged)
+                reset_blocks(store.path, damaged)
         payloads, owners = [], []
         todo = 0
         for name, store in stores.items():
@@ -181,7 +152,7 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
                     bar.update(int(((st == OK) | (st == SKIPPED) | (st == FAILED)
                                     | (st == UNSTABLE)).sum()))
 
-                backend.map_batches(run_batch_versioned, payloads, on_done)
+                backend.map_batches(run_batch, payloads, on_done)
                 bar.close()
         wall = time.perf_counter() - t_start
         for name, store in stores.items():
@@ -212,7 +183,7 @@ def _analyze(out: Path, missing: int) -> None:
               f"(or `railsweep analyze out={out}` on what is there)", file=sys.stderr)
         return
     from sweep.report import analyze
-    from sweep.report.commands import summary
+    from sweep.report.build import summary
 
     print(summary(analyze(out)), file=sys.stderr)
 
@@ -224,6 +195,6 @@ class _Warmup:
     model: str
 
     def __call__(self) -> None:
-        from sweep.case import warmup
+        from sweep.engine.worker import warmup
 
         warmup(self.model)
