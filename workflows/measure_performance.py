@@ -123,9 +123,12 @@ def render(data: dict) -> str:
 
     def head(title: str, part: dict) -> None:
         m = part["machine"]
+        load = (f" 1-minute load average before the part {m['load_before']} (above ~0.5 "
+                "something else was running and the times are high)."
+                if "load_before" in m else "")
         out.extend([f"## {title}", "", f"Measured {m['date']} on {m['cpu']} ({m['cores']} cores, "
                     f"Numba target {m['numba_target']}), Python {m['python']}, numba "
-                    f"{m['numba']}, numpy {m['numpy']}, code `{m['code_version']}`.", ""])
+                    f"{m['numba']}, numpy {m['numpy']}, code `{m['code_version']}`.{load}", ""])
 
     if "tests" in data:
         t = data["tests"]
@@ -173,7 +176,10 @@ def main(argv: list[str] | None = None) -> int:
         if part in skip:
             continue
         print(f"measure_performance: {part} ...", file=sys.stderr)
-        data[part] = {**fn(), "machine": here}
+        load0 = os.getloadavg()[0]
+        res = fn()
+        data[part] = {**res, "machine": {**here, "load_before": round(load0, 2),
+                                         "load_after": round(os.getloadavg()[0], 2)}}
     path.write_text(json.dumps(data, indent=1) + "\n")
     (ROOT / args.md).write_text(render(data) + "\n")
     print(f"measure_performance: wrote {args.json} and {args.md}", file=sys.stderr)

@@ -77,7 +77,21 @@ import math
 import numpy as np
 
 from models._jit import inline_kernel, kernel
+from models.creep import (
+    FASTSIM_NX,
+    FASTSIM_NY,
+    LAW_DEFAULT,
+    LAW_FASTSIM_PARABOLIC,
+    LAW_POLACH,
+    LAW_SHE,
+    LAWS,
+    fastsim_forces,
+    polach_forces,
+    table_forces,
+)
 from models.wheel_rail import (
+    T_A1,
+    T_B1,
     T_COS,
     T_G,
     T_K11,
@@ -104,9 +118,14 @@ __all__ = [
 ]
 
 
-# Kernel parameter vector layout (contact_arrays)
-C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0 = range(8)
-N_CPARAMS = 8
+# Kernel parameter vector layout (contact_arrays); C_LAW: the creep law's models.creep code
+C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW = range(9)
+N_CPARAMS = 9
+# the creep-law table argument of the laws that read none (models.creep: any 5-D array)
+NO_CREEP_TABLE = np.zeros((1, 1, 1, 1, 4))
+# forward-difference step of d T_x / d omega for the laws without an analytic slope [1/m]:
+# r * step = 1e-7 of longitudinal creepage, ~1e-4 of the saturation creepage mu N / f11
+SPIN_FD_STEP = 2.5e-7
 
 
 
@@ -182,8 +201,8 @@ SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force
 
 # Per-wheel contact state (filled by rail_solve, read by creep_forces and spin_balance)
 (W_FN, W_F11, W_F22, W_F23, W_F33, W_XIX0, W_XIY, W_SGW, W_SPIN0, W_R, W_SG, W_CG, W_XI,
- W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ) = range(19)
-N_WSTATE = 19
+ W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW) = range(22)
+N_WSTATE = 22
 
 
 @inline_kernel
@@ -200,8 +219,40 @@ def _saturate(fx, fy, mun):
     return mun / tlin, 0.0, t2
 
 
+@kernel  # not inlined: the laws' loops, inlined at every call site, would swamp the compiler
+def law_forces(law, fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu, ctab):
+    """Creep forces ``(T_x, T_y, M_z)`` of one contact point by the law ``law`` (a
+    :data:`models.creep.LAWS` code) other than SHE's closed form; ``ctab`` the default law's
+    table (:func:`models.creep.default_table`) or :data:`NO_CREEP_TABLE`.
+
+    References
+    ----------
+    [R33] Kalker 1982 (FASTSIM); [R18] Polach 2000; docs/creep.md.
+
+    Examples
+    --------
+    Small creep: every law gives Kalker's linear force (here FASTSIM, ``T_x = -f11 xi_x``):
+
+    >>> from models.creep import LAW_FASTSIM, kalker_f
+    >>> f11, f22, f23, f33 = kalker_f(6e-3, 5e-3, 8.2e10, 0.28)
+    >>> tx, ty, mz = law_forces(LAW_FASTSIM, 56e3, 6e-3, 5e-3, f11, f22, f23, f33, 1e-6, 0.0,
+    ...                         0.0, 0.3, NO_CREEP_TABLE)
+    >>> round(tx / (-f11 * 1e-6), 2)
+    1.0
+    """
+    if law == LAW_DEFAULT:
+        return table_forces(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, ctab)
+    if law == LAW_POLACH:
+        return polach_forces(fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu)
+    l1 = 8.0 * a * a * b / (3.0 * f11)
+    l2 = 8.0 * a * a * b / (3.0 * f22)
+    l3 = math.pi * a * a * a * b / (4.0 * f23) if f23 > 0.0 else math.inf
+    return fastsim_forces(fn, a, b, xix, xiy, phi, mu, l1, l2, l3, FASTSIM_NX, FASTSIM_NY,
+                          law == LAW_FASTSIM_PARABOLIC, True)
+
+
 @inline_kernel
-def creep_forces(st, omega, mu):
+def creep_forces(st, omega, mu, ctab):
     """Saturated creep forces of one wheel at axle spin ``omega`` = angular speed / V [1/m].
 
     Kalker's linear law with spin, ``T_x = -f11 xi_x``, ``T_y = -f22 xi_y - f23 phi``,
@@ -226,7 +277,7 @@ def creep_forces(st, omega, mu):
     >>> st = np.zeros(N_WSTATE)
     >>> st[W_FN], st[W_F11], st[W_F22], st[W_R], st[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
     >>> for xi_x in (1e-4, 1e-2):
-    ...     tx, ty, mz, dtx = creep_forces(st, (1.0 - xi_x) / 0.43, 0.3)  # xi_x = 1 - r omega
+    ...     tx, ty, mz, dtx = creep_forces(st, (1.0 - xi_x) / 0.43, 0.3, NO_CREEP_TABLE)  # xi_x = 1 - r omega
     ...     print(round(tx / (-1e7 * xi_x), 3), round(abs(tx) / (0.3 * 56e3), 3))
     0.98 0.058
     0.168 1.0
@@ -240,6 +291,17 @@ def creep_forces(st, omega, mu):
     xiy = st[W_XIY]
     f11 = st[W_F11]
     f23 = st[W_F23]
+    law = int(st[W_LAW])
+    if law != LAW_SHE:  # d T_x / d omega by a forward difference
+        a = st[W_A]
+        b = st[W_B]
+        f22 = st[W_F22]
+        f33 = st[W_F33]
+        tx, ty, mz = law_forces(law, fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu, ctab)
+        h = SPIN_FD_STEP
+        tx2, _, _ = law_forces(law, fn, a, b, f11, f22, f23, f33, xix - r * h, xiy,
+                               phi - h * st[W_SGW], mu, ctab)
+        return tx, ty, mz, (tx2 - tx) / h
     fx = -f11 * xix
     fy = -st[W_F22] * xiy - f23 * phi
     mz = f23 * xiy - st[W_F33] * phi
@@ -253,7 +315,7 @@ def creep_forces(st, omega, mu):
 
 
 @inline_kernel
-def spin_update(st, omega, mu):
+def spin_update(st, omega, mu, ctab):
     """Store the creep forces of one wheel at spin ``omega`` in ``st`` (``W_TX``, ``W_TY``,
     ``W_MZ``) and return how far ``T_y`` moved from the rail solve's value [N].
 
@@ -261,11 +323,12 @@ def spin_update(st, omega, mu):
     --------
     >>> st = np.zeros(N_WSTATE)
     >>> st[W_FN], st[W_F11], st[W_F22], st[W_R], st[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
-    >>> moved = spin_update(st, (1.0 - 1e-4) / 0.43, 0.3)
-    >>> moved, round(float(st[W_TX]), 1) == round(creep_forces(st, (1.0 - 1e-4) / 0.43, 0.3)[0], 1)
+    >>> moved = spin_update(st, (1.0 - 1e-4) / 0.43, 0.3, NO_CREEP_TABLE)
+    >>> tx = creep_forces(st, (1.0 - 1e-4) / 0.43, 0.3, NO_CREEP_TABLE)[0]
+    >>> moved, round(float(st[W_TX]), 1) == round(tx, 1)
     (0.0, True)
     """
-    fx, fy, mz, _ = creep_forces(st, omega, mu)
+    fx, fy, mz, _ = creep_forces(st, omega, mu, ctab)
     st[W_TX] = fx
     st[W_TY] = fy
     st[W_MZ] = mz
@@ -273,7 +336,7 @@ def spin_update(st, omega, mu):
 
 
 @inline_kernel
-def spin_balance(st_l, st_r, omega, mu):
+def spin_balance(st_l, st_r, omega, mu, ctab):
     """Axle spin [1/m] at which the two wheels' longitudinal creep torques cancel.
 
     Quasi-static torque balance about the axle, ``r_l T_x,l + r_r T_x,r = 0`` (no traction or
@@ -296,7 +359,7 @@ def spin_balance(st_l, st_r, omega, mu):
     >>> left[W_FN], left[W_F11], left[W_F22], left[W_R], left[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
     >>> right = left.copy()
     >>> right[W_R] = 0.431
-    >>> om = spin_balance(left, right, 1.0 / 0.43, 0.3)
+    >>> om = spin_balance(left, right, 1.0 / 0.43, 0.3, NO_CREEP_TABLE)
     >>> bool(1.0 / 0.431 < om < 1.0 / 0.43), bool(left[W_TX] < 0.0 < right[W_TX])
     (True, True)
     >>> bool(abs(0.43 * left[W_TX] + 0.431 * right[W_TX]) < 1.0)  # axle torque [N m]
@@ -316,8 +379,8 @@ def spin_balance(st_l, st_r, omega, mu):
     else:
         om = min(max(omega, lo), hi)
         for _ in range(SPIN_MAXIT):
-            txl, _, _, dl = creep_forces(st_l, om, mu)
-            txr, _, _, dr = creep_forces(st_r, om, mu)
+            txl, _, _, dl = creep_forces(st_l, om, mu, ctab)
+            txr, _, _, dr = creep_forces(st_r, om, mu, ctab)
             m = st_l[W_R] * txl + st_r[W_R] * txr
             if m > 0.0:
                 hi = om
@@ -330,14 +393,14 @@ def spin_balance(st_l, st_r, omega, mu):
             if abs(om_new - om) * st_l[W_R] < SPIN_TOL:
                 break
             om = om_new
-    spin_update(st_l, om, mu)
-    spin_update(st_r, om, mu)
+    spin_update(st_l, om, mu, ctab)
+    spin_update(st_r, om, mu, ctab)
     return om
 
 
 @inline_kernel
 def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l, v_eta0,
-                psidot, omega, y, y_old, inv_dt, inv_v, st):
+                psidot, omega, y, y_old, inv_dt, inv_v, st, ctab):
     """Contact state at rail deflection ``y``; see :func:`rail_solve` for the symbols.
 
     Returns ``(h, dh)``: the rail-equilibrium residual ``k_t y - (N sin gamma - T_y cos gamma)``
@@ -406,7 +469,17 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
     kd = k  # d(saturated T_y)/d(linear T_y), for the Newton derivative
     if t2 > 0.0:
         kd = k + fy * fy / t2 * (dsat - k)
-    fy *= k
+    law = int(cp[C_LAW])
+    st[W_LAW] = law
+    if law == LAW_SHE:
+        fy *= k
+    else:  # the law's force; SHE's slopes stay the Newton derivative (the bracket guards it)
+        a = table_value(tab, ia, ib, fa, i, f, T_A1) * sx
+        b = table_value(tab, ia, ib, fa, i, f, T_B1) * sx
+        st[W_A] = a
+        st[W_B] = b
+        _, fy, _ = law_forces(law, fn, a, b, f11, f22, f23, f33, xix0 - r * omega, xiy, phi,
+                              cp[C_MU], ctab)
     st[W_FY] = fy
     st[W_FN] = fn
     st[W_F11] = f11
@@ -434,7 +507,7 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
 
 @inline_kernel
 def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l, v_eta0,
-               psidot, omega, y_old, y_guess, inv_dt, inv_v, st):
+               psidot, omega, y_old, y_guess, inv_dt, inv_v, st, ctab):
     """Rail deflection [m] of one wheel in equilibrium with its contact, and its state ``st``.
 
     Symbols: ``cp`` from :func:`contact_arrays`; ``tab`` a 2-D table
@@ -474,7 +547,8 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     >>> st = np.zeros(N_WSTATE)
     >>> ia, ib, fa = roll_cell(tab.a0, 0.0, tab.data.shape[0], 0.0)
     >>> y = rail_solve(cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, 0.0, 0.0,
-    ...                0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, st)
+    ...                0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, st,
+    ...                NO_CREEP_TABLE)
     >>> push = st[W_FN] * st[W_SG] - st[W_FY] * st[W_CG]
     >>> bool(abs(p.rail_tilt_stiffness * y - push) <= RAIL_TOL), round(y / y0, 6)
     (True, 1.0)
@@ -484,7 +558,7 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     hi = math.inf
     for _ in range(RAIL_MAXIT):
         h, dh = _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w,
-                            zdot_l, v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st)
+                            zdot_l, v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st, ctab)
         if abs(h) <= RAIL_TOL:
             break
         if h > 0.0:
@@ -525,7 +599,7 @@ def wheel_loads(st):
 
 @kernel
 def wheel_forces(cp, tab, e0, inv_de, a0, inv_da, s, e_w, alpha, z_o, edot_w, zdot_l, v_eta0,
-                 psidot, omega, y_old, inv_dt, inv_v):
+                 psidot, omega, y_old, inv_dt, inv_v, ctab):
     """Contact forces on one wheel at a given axle spin, with the rail head in equilibrium.
 
     Symbols as :func:`rail_solve` (``a0``, ``inv_da``: the table's roll grid; ``alpha`` the
@@ -556,7 +630,8 @@ def wheel_forces(cp, tab, e0, inv_de, a0, inv_da, s, e_w, alpha, z_o, edot_w, zd
     >>> cp = contact_arrays(p, dz0, zeta0, y0, r_s)
     >>> def forces(z_o):
     ...     return wheel_forces(cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, 0.0, 1.0, 0.0, 0.0,
-    ...                         z_o, 0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, 1.0 / 5e-4, 1.0 / 70.0)
+    ...                         z_o, 0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, 1.0 / 5e-4, 1.0 / 70.0,
+    ...                         NO_CREEP_TABLE)
     >>> lat, vert, tx, mz, fn, y_r, r, xi, dz = forces(0.0)
     >>> round(vert / load, 6), round(y_r / y0, 6), round(r, 3)
     (1.0, 1.0, 0.43)
@@ -567,14 +642,15 @@ def wheel_forces(cp, tab, e0, inv_de, a0, inv_da, s, e_w, alpha, z_o, edot_w, zd
     st = np.zeros(N_WSTATE)
     ia, ib, fa = roll_cell(a0, inv_da, tab.shape[0], alpha)
     yr = rail_solve(cp, tab, e0, inv_de, ia, ib, fa, math.cos(alpha), math.sin(alpha), s, e_w,
-                    z_o, edot_w, zdot_l, v_eta0, psidot, omega, y_old, y_old, inv_dt, inv_v, st)
-    spin_update(st, omega, cp[C_MU])
+                    z_o, edot_w, zdot_l, v_eta0, psidot, omega, y_old, y_old, inv_dt, inv_v, st,
+                    ctab)
+    spin_update(st, omega, cp[C_MU], ctab)
     lat, vert, fx, mz = wheel_loads(st)
     return lat, vert, fx, mz, st[W_FN], yr, st[W_R], st[W_XI], st[W_DZ]
 
 
 @kernel
-def _static_kernel(cp, tab, e0, inv_de, ia, load, out):
+def _static_kernel(cp, tab, e0, inv_de, ia, load, out, ctab):
     """Static rail deflection and overlap of a wheel carrying ``load`` [N] (rest, symmetric).
 
     At rest the only creepage is the spin of rolling on the coned contact, ``phi = -sin(gamma)/r``:
@@ -595,8 +671,19 @@ def _static_kernel(cp, tab, e0, inv_de, ia, load, out):
         r = table_value(tab, ia, ia, 0.0, i, f, T_R)
         k23 = table_value(tab, ia, ia, 0.0, i, f, T_K23)
         ty = k23 * fn * sg / r  # f23 = K23 N, phi = -sin(g)/r
-        k, _, _ = _saturate(0.0, ty, mu * fn)
-        ty *= k
+        law = int(cp[C_LAW])
+        if law == LAW_SHE:
+            k, _, _ = _saturate(0.0, ty, mu * fn)
+            ty *= k
+        else:  # the same law as the time loop, so the car at rest does not settle
+            n3 = fn ** (1.0 / 3.0)
+            x = n3 * n3
+            _, ty, _ = law_forces(law, fn, table_value(tab, ia, ia, 0.0, i, f, T_A1) * n3,
+                                  table_value(tab, ia, ia, 0.0, i, f, T_B1) * n3,
+                                  table_value(tab, ia, ia, 0.0, i, f, T_K11) * x,
+                                  table_value(tab, ia, ia, 0.0, i, f, T_K22) * x, k23 * fn,
+                                  table_value(tab, ia, ia, 0.0, i, f, T_K33) * x * x, 0.0, 0.0,
+                                  -sg / r, mu, ctab)
         fn = (load - ty * sg) / cg
         y = (fn * sg - ty * cg) / kt
     i, f, _ = offset_cell((-y - e0) * inv_de, n)
@@ -659,8 +746,25 @@ def _static_state(p: WheelRailParams, load: float) -> np.ndarray:
     tab = contact_table_2d(p)
     out = np.zeros(5)
     _static_kernel(contact_arrays(p, 0.0, 0.0, 0.0, p.wheel_radius), tab.data, tab.e0,
-                   1.0 / tab.de, level_row(tab.a0, tab.da, tab.data.shape[0]), load, out)
+                   1.0 / tab.de, level_row(tab.a0, tab.da, tab.data.shape[0]), load, out,
+                   creep_table(p))
     return out
+
+
+def creep_table(p: WheelRailParams) -> np.ndarray:
+    """The creep-law table the kernels take for ``p.creep_law`` (:func:`models.creep.default_table`
+    for ``default``, :data:`NO_CREEP_TABLE` for the laws that read none).
+
+    Examples
+    --------
+    >>> creep_table(WheelRailParams()) is NO_CREEP_TABLE  # she reads no table
+    True
+    """
+    if p.creep_law == "default":
+        from models.creep import default_table
+
+        return default_table()
+    return NO_CREEP_TABLE
 
 
 def level_row(a0: float, da: float, n_a: int) -> int:
@@ -704,4 +808,5 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
     cp[C_DZ0] = dz0
     cp[C_Z0] = zeta0
     cp[C_B0] = p.contact_half_distance
+    cp[C_LAW] = LAWS[p.creep_law]
     return cp

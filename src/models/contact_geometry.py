@@ -42,6 +42,8 @@ from scipy.special import ellipk, elliprd
 from models.wheel_rail import (  # noqa: F401 - the table columns, named where tables are built
     N_TCOLS,
     N_TCOLS2,
+    T_A1,
+    T_B1,
     T_COS,
     T_G,
     T_K11,
@@ -741,7 +743,7 @@ class ContactTable2D:
     >>> from models.wheel_rail import WheelRailParams
     >>> t = contact_table_2d(WheelRailParams(table_step=1e-3, roll_range=0.02, roll_step=0.01))
     >>> t.data.shape, [round(float(a), 6) for a in t.alpha]
-    ((5, 191, 11), [-0.02, -0.01, 0.0, 0.01, 0.02])
+    ((5, 191, 13), [-0.02, -0.01, 0.0, 0.01, 0.02])
     >>> t.slice(2).data.shape, t.column("G", 2).shape
     ((191, 6), (191,))
     """
@@ -856,7 +858,7 @@ def contact_table_2d(p: WheelRailParams) -> ContactTable2D:
     >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)
     >>> t = contact_table_2d(p)
     >>> t.data.shape, t.alpha.tolist()
-    ((1, 191, 11), [0.0])
+    ((1, 191, 13), [0.0])
     >>> bool(np.allclose(t.slice(0).data, contact_table(p).data, atol=1e-9))
     True
     >>> i0 = int(np.argmin(np.abs(t.e)))
@@ -909,6 +911,8 @@ def contact_table_2d(p: WheelRailParams) -> ContactTable2D:
         data[..., T_K22] = p.creep_f22 / nref
         data[..., T_K23] = 0.0
         data[..., T_K33] = 0.0
+        data[..., T_A1] = 0.0  # no contact ellipse: the creep law must be she
+        data[..., T_B1] = 0.0
     else:
         kx = np.cos(np.arctan(slope)) / r
         kap_w = np.interp(xi_c, xi_grid, w2_grid) / (1.0 + slope**2) ** 1.5
@@ -930,6 +934,8 @@ def contact_table_2d(p: WheelRailParams) -> ContactTable2D:
         data[..., T_K22] = gs * ab * c22
         data[..., T_K23] = gs * ab**1.5 * c23
         data[..., T_K33] = gs * ab**2 * c33
+        data[..., T_A1] = a1
+        data[..., T_B1] = b1
     data = np.ascontiguousarray(data)
     data.setflags(write=False)
     build_s = time.perf_counter() - t0

@@ -51,6 +51,7 @@ from models.contact import (
     W_XI,
     W_Y,
     contact_arrays,
+    creep_table,
     rail_solve,
     roll_cell,
     spin_balance,
@@ -139,7 +140,7 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
             stop_par, xws, wsload, cp, tab, te0, tinv_de, ta0, tinv_da, n_roll, speed, inv_v,
             inv_dt, gyro, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, y_rp, xi_w,
             w_out, acc, qv, fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta, dmp_idx, dmp_coef,
-            dmp_par, dmp_st):
+            dmp_par, dmp_st, ctab):
     """Accelerations ``acc`` of all DOFs; returns the lateral force of the car on the track [N].
 
     ``dmp_*``: the Maxwell dampers (:class:`models.vehicle.DamperSet`; stroke rows, the
@@ -244,8 +245,9 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
                 y_old = y_rd[w]
                 guess = 2.0 * y_old - y_rp[w] if it == 0 else wst[w, W_Y]
                 rail_solve(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o,
-                           ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w])
-            om = spin_balance(wst[2 * i], wst[2 * i + 1], om, mu)
+                           ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w],
+                           ctab)
+            om = spin_balance(wst[2 * i], wst[2 * i + 1], om, mu, ctab)
             # the rail solves saw the old spin through T_y only: redo them if T_y moved
             stl = wst[2 * i]
             str_ = wst[2 * i + 1]
@@ -296,7 +298,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
          tinv_de, ta0, tinv_da, gyro, omega0, speed, ag, n_sub, dt, ps, ss, has_struct, trk_x0,
          trk_dx, trk_y, trk_s, has_track,
          y_rd, xi_w, s_hist, v_hist, record, scal, fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta,
-         dmp_idx, dmp_coef, dmp_par, dmp_st, dmp_hist, q0):
+         dmp_idx, dmp_coef, dmp_par, dmp_st, dmp_hist, q0, ctab):
     """Whole time loop (symbols in the module docstring).
 
     ``ag`` (n_in,) ground acceleration at the input rate; ``n_sub`` integrator steps per input
@@ -332,7 +334,8 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
                     stop_par, xws, wsload, cp, tab, te0, tinv_de, ta0, tinv_da, n_roll, speed,
                     inv_v, inv_dt, gyro, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd,
                     y_rp, xi_w, w_out, a, qv,
-                    fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st)
+                    fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st,
+                    ctab)
     s_hist[0, 0] = ss[S_U]
     s_hist[0, 1] = ss[S_V]
     s_hist[0, 2] = ss[S_A]
@@ -360,7 +363,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
                             ta0, tinv_da, n_roll, speed, inv_v, inv_dt, gyro, omg, wst, trk_x0,
                             trk_dx, trk_y, trk_s, has_track,
                             y_rd, y_rp, xi_w, w_out, a, qv, fld_x, fld_t0, fld_dt, fld_u,
-                            fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st)
+                            fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st, ctab)
             for m in range(n):
                 v[m] = vh[m] + 0.5 * dt * a[m]
             n_steps += 1
@@ -625,7 +628,8 @@ def simulate(
          model.wheelset_load, cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, _inv_step(tab.da),
          vehicle.wheelset_iy * float(speed) / wheel_rail.wheel_radius, 1.0 / r_s, float(speed),
          ag_run, n_sub, h, ps, ss, has_struct, trk_x0, trk_dx, trk_y, trk_s,
-         has_track, y_rd, xi_w, s_hist, v_hist, histories, scal, *fld_args, *dmp_args, q0)
+         has_track, y_rd, xi_w, s_hist, v_hist, histories, scal, *fld_args, *dmp_args, q0,
+         creep_table(wheel_rail))
     wall = time.perf_counter() - t0
 
     status = "ok" if scal[R_STATUS] == 0 else "unstable"

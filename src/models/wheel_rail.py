@@ -6,9 +6,9 @@ so neither imports the other's types. ``WheelRailParams`` is also the Hydra sche
 ``contact`` config group.
 
 Table columns (:func:`models.contact_geometry.contact_table` has columns 0..5, the 2-D tables of
-:func:`models.contact_geometry.contact_table_2d` also 6..10): wheel rise, sin, cos and tan of the
-contact angle, rolling radius, contact point on the wheel; then the Hertz constant and Kalker's
-coefficient factors per contact point.
+:func:`models.contact_geometry.contact_table_2d` also 6..12): wheel rise, sin, cos and tan of the
+contact angle, rolling radius, contact point on the wheel; then the Hertz constant, Kalker's
+coefficient factors and the contact semi-axes per contact point.
 """
 
 from __future__ import annotations
@@ -18,17 +18,20 @@ from dataclasses import dataclass
 
 from models.params import Validated, quantity
 
-__all__ = ["CONTACT_MECHANICS", "RAIL_SECTIONS", "TREADS", "WheelRailParams"]
+__all__ = ["CONTACT_MECHANICS", "CREEP_LAWS", "RAIL_SECTIONS", "TREADS", "WheelRailParams"]
 
 TREADS = ("cone", "arc")
 RAIL_SECTIONS = ("jis60", "arc")
 CONTACT_MECHANICS = ("hertz", "constant")
+# tangential contact laws (models.creep.LAWS; the kernels use its codes)
+CREEP_LAWS = ("she", "default", "fastsim", "polach")
 
 # Table columns
 T_ZETA, T_SIN, T_COS, T_TAN, T_R, T_XI = range(6)
 N_TCOLS = 6
 T_G, T_K11, T_K22, T_K23, T_K33 = range(6, 11)
-N_TCOLS2 = 11
+T_A1, T_B1 = 11, 12  # contact semi-axes per N^(1/3), rolling and lateral [m N^-1/3] (0: constant)
+N_TCOLS2 = 13
 
 
 @dataclass(frozen=True)
@@ -147,6 +150,11 @@ class WheelRailParams(Validated):
                                       "constant: hertz_g, creep_f11, creep_f22 everywhere, no spin",
                                       source="[R4] Kalker's C11..C33 table, [R16] Hertz, "
                                              "docs/contact-geometry.md")
+    creep_law: str = quantity("she", "", doc="tangential contact law: she (Kalker linear with "
+                              "spin, Shen-Hedrick-Elkins saturation) | default (FASTSIM tabulated) "
+                              "| fastsim (the reference, slow) | polach; not she needs "
+                              "contact_mechanics=hertz",
+                              source="[R5] SHE, [R33] FASTSIM, [R18] Polach; docs/creep.md")
     young_modulus: float = quantity(2.1e11, "Pa", 1e10, 1e12, doc="wheel and rail steel E",
                                     source="assumed: steel handbook value (no handbook read)")
     poisson_ratio: float = quantity(0.28, "1", 0.0, 0.5, hi_open=True,
@@ -177,3 +185,8 @@ class WheelRailParams(Validated):
         if self.contact_mechanics not in CONTACT_MECHANICS:
             self.fail("contact_mechanics", self.contact_mechanics,
                       f"valid choices are {', '.join(CONTACT_MECHANICS)}")
+        if self.creep_law not in CREEP_LAWS:
+            self.fail("creep_law", self.creep_law, f"valid laws are {', '.join(CREEP_LAWS)}")
+        if self.creep_law != "she" and self.contact_mechanics != "hertz":
+            self.fail("creep_law", self.creep_law, "needs contact_mechanics=hertz (the contact "
+                      "semi-axes); contact_mechanics=constant has only the linear coefficients")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from models.contact import C_RS, RAIL_TOL, contact_arrays, static_contact, wheel_forces
+from models.contact import C_RS, NO_CREEP_TABLE, RAIL_TOL, contact_arrays, static_contact, wheel_forces
 from models.contact_geometry import contact_table, contact_table_2d, rail_profile, wheel_profile
 from models.params import ParameterError
 from models.wheel_rail import WheelRailParams
@@ -30,7 +30,7 @@ def _wf(cp, p, s, e_w, z_l, edot, zdot, v_eta, psidot, y_old, inv_dt, inv_v, ome
     om = 1.0 / cp[C_RS] if omega is None else omega
     lat, vert, fx, mz, fn, y, r, xi, dz = wheel_forces(
         cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, 1.0 / tab.da, s, e_w, alpha, z_l, edot, zdot,
-        v_eta, psidot, om, y_old, inv_dt, inv_v)
+        v_eta, psidot, om, y_old, inv_dt, inv_v, NO_CREEP_TABLE)
     return lat, vert, fx, fn, y, r, xi, dz
 
 

@@ -53,6 +53,10 @@ def test_khy_linear_and_overrides_reach_the_dataclass():
         (["vehicle=Z"], ConfigError, ["vehicle=Z", "unknown option", "A"]),
         (["structure.feq=abc"], ConfigError, ["structure.feq", "abc"]),
         (["feq"], ConfigError, ["key=value"]),
+        (["contact.creep_law=nadal"], ParameterError, ["contact.creep_law='nadal'", "she",
+                                                        "default", "fastsim", "polach"]),
+        (["contact.creep_law=default", "contact.contact_mechanics=constant"], ParameterError,
+         ["contact.creep_law='default'", "contact_mechanics=hertz"]),
     ],
 )
 def test_bad_input_one_line(overrides, exc, fragments):
