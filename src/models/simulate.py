@@ -483,6 +483,67 @@ def _inv_step(step: float) -> float:
     return 1.0 / step if step > 0.0 else 0.0
 
 
+def car_accelerations(vehicle: VehicleParams, wheel_rail: WheelRailParams, speed: float):
+    """The time loop's own force function as ``acc(q, v)`` of the car on a rigid straight track.
+
+    For linearisation (:mod:`models.modes`): each call runs :func:`_forces` (the kernel the
+    integrator calls every step) from the static contact state (rail deflections, axle spins
+    at rest), so the result depends on ``(q, v)`` only. Two things differ from a time step, both
+    because they are states of the step rather than of the car: the rail's own velocity
+    ``(y_r - y_r,old)/dt`` is left out of the creepage and the contact damping (``inv_dt = 0``:
+    the rail head is the massless spring it is), and the yaw and lateral dampers are their
+    linear dashpots (``damper_model="linear"``): the Maxwell elements' relief is not reached in
+    small motion, and their series spring (corner ~8 Hz) lies above the car's modes.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+    wheel_rail : WheelRailParams
+    speed : float
+        Running speed V [m/s].
+
+    Returns
+    -------
+    callable
+        ``acc(q, v) -> ndarray`` of shape (31,): accelerations [m/s^2, rad/s^2] at displacements
+        ``q`` [m, rad] and velocities ``v`` [m/s, rad/s] (zeros: the static equilibrium).
+
+    Examples
+    --------
+    >>> from models.vehicle import VehicleParams
+    >>> acc = car_accelerations(VehicleParams(), WheelRailParams(), 70.0)  # doctest: +SKIP
+    >>> bool(np.max(np.abs(acc(np.zeros(31), np.zeros(31)))) < 1e-6)  # at rest  # doctest: +SKIP
+    True
+    """
+    if not (math.isfinite(speed) and 0.0 < speed <= SPEED_MAX):
+        raise ValueError(f"speed={speed!r} m/s is out of range; valid range is (0, {SPEED_MAX:g}] m/s")
+    veh = dataclasses.replace(vehicle, damper_model="linear")
+    model, tab, cp, (kc_ptr, kc_col, kc_val), y0, xi0, r_s = _prepare(veh, wheel_rail)
+    minv = 1.0 / model.mass
+    ctab = creep_table(wheel_rail)
+    gyro = veh.wheelset_iy * float(speed) / wheel_rail.wheel_radius
+    n = N_DOF
+    args_static = (np.full(8, y0), np.full(8, xi0), 1.0 / r_s)
+
+    def acc(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        y_rd = args_static[0].copy()
+        y_rp = y_rd.copy()
+        xi_w = args_static[1].copy()
+        omg = np.full(8, args_static[2])
+        wst = np.zeros((8, N_WSTATE))
+        out = np.zeros(n)
+        _forces(np.ascontiguousarray(q, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64),
+                0.0, 0.0, 0.0, 0.0, minv, kc_ptr, kc_col, kc_val, model.stop_idx, model.stop_coef,
+                model.stop_par, model.x_wheelset, model.wheelset_load, cp, tab.data, tab.e0,
+                1.0 / tab.de, tab.a0, _inv_step(tab.da), tab.data.shape[0], float(speed),
+                1.0 / float(speed), 0.0, gyro, omg, wst, 0.0, 1.0, np.zeros(2), np.zeros(2), False,
+                y_rd, y_rp, xi_w, np.zeros((8, 6)), out, np.zeros(2 * n), None, 0.0, 1.0, None,
+                None, 1.0, None, None, None, None, ctab)
+        return out
+
+    return acc
+
+
 def simulate(
     vehicle: VehicleParams,
     wheel_rail: WheelRailParams,

@@ -24,7 +24,8 @@ import models
 
 MODULES = sorted(m.name for m in pkgutil.iter_modules(models.__path__))
 # modules whose public API must carry Examples (models._jit documents itself)
-DOCUMENTED = ("contact", "contact_geometry", "creep", "excitation", "indices", "line", "parameter_sets",
+DOCUMENTED = ("contact", "contact_geometry", "creep", "excitation", "modes", "indices", "line",
+              "parameter_sets",
               "params", "records", "simulate", "structure", "track", "track_field", "units",
               "vehicle")
 # "module.name" -> why it has no Examples section

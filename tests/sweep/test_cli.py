@@ -120,3 +120,21 @@ def test_simulate_cli_bad_vehicle_exit_2(capsys):
     assert main(["simulate", "vehicle=Z"]) == 2
     err = capsys.readouterr().err.strip()
     assert "vehicle=Z" in err and len(err.splitlines()) == 1
+
+
+def test_modes_command_prints_json_with_the_modes_and_the_critical_speed(capsys):
+    import json
+
+    from sweep.cli import main
+
+    assert main(["modes", "vehicle=A", "speed_kmh=260", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    names = [m["name"] for m in data["modes"]]
+    assert names[0] == "body lower sway" and "body bounce" in names
+    assert all(set(m) == {"name", "frequency_hz", "damping_ratio"} for m in data["modes"])
+    freqs = [m["frequency_hz"] for m in data["modes"]]
+    assert freqs == sorted(freqs) and 0.3 < freqs[0] < 1.0
+    assert data["critical_speed_kmh"] is None  # A: stable up to 540 km/h
+    assert main(["modes", "vehicle=A", "speed_kmh=-5"]) == 2  # bad input: one line, exit 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "speed_kmh" in err[0]

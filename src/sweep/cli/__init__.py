@@ -29,6 +29,8 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
                 "one wave on one structure: response indices as JSON"),
     "simulate": ("sweep.cli.simulate", "simulate_command",
                  "one vehicle-structure run: derailment, indices (JSON)"),
+    "modes": ("sweep.cli.modes", "modes_command",
+              "the car's linear modes (frequency, damping) and its linear critical speed"),
     "waves": ("sweep.cli.waves", "waves_command", "list the built-in waves"),
     "config": ("sweep.cli.config", "config_command",
                "print the resolved config for the given overrides"),
