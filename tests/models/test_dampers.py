@@ -206,12 +206,17 @@ def test_regression_default_path_derails_far_above_the_limit():
 
 def test_maxwell_without_relief_and_with_a_rigid_spring_is_the_linear_dashpot():
     # relief 1 MN and k_s = 1e10 N/m: the Maxwell path must give the dashpots' response (it uses
-    # the step's mean stroke rate instead of the velocity predictor, so not bit for bit)
+    # the step's mean stroke rate instead of the velocity predictor, so not bit for bit). On the
+    # non-chaotic lock run (2 Hz, 4 m/s^2) the two differ by 0.18 % (body_y) and 0.29 %
+    # (body_roll) of their scale, on the host target and with the generic target and non-FMA
+    # maths alike. (Issue 20: the 1 Hz, 3 m/s^2 run used before differs by 0.79-0.87 %, and on
+    # one generic-target run by 1.19 %, of the 1 % tolerance: too close to round-off-driven
+    # flange events.)
     a = VehicleParams(damper_model="linear")
     rigid = dataclasses.replace(a, damper_model="maxwell", yaw_damper_relief_force=1e6,
                                 lateral_damper_relief_force=1e6, yaw_damper_series_k=1e10,
                                 lateral_damper_series_k=1e10)
-    _, ag = sine_wave(SineWaveParams(frequency=1.0, amplitude=3.0, dt=0.01))
+    _, ag = sine_wave(SineWaveParams(frequency=2.0, amplitude=4.0, dt=0.01))
     r_lin = simulate(a, WheelRailParams(), STIFF, ag, 0.01, V260, histories=True)
     r_mx = simulate(rigid, WheelRailParams(), STIFF, ag, 0.01, V260, histories=True)
     assert not r_lin.derailed and not r_mx.derailed
