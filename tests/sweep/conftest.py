@@ -5,11 +5,14 @@
     the engine as ``"surrogate_model:simulate"``) and helpers on its store.
 ``worker_funcs``
     Functions shipped to the workers of the execution backends (Dask, Ray, SLURM jobs).
+``workflow``
+    ``workflow(name)`` imports ``workflows/<name>.py`` (a script, not a package) as a module.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import shutil
 from pathlib import Path
 from types import SimpleNamespace
@@ -175,3 +178,20 @@ def worker_funcs() -> SimpleNamespace:
     and ``warm_pids(folder)``; ``square_with_env(x)`` (SLURM_JOB_ID of the job).
     """
     return _make_worker_funcs()
+
+
+@pytest.fixture(scope="session")
+def workflow():
+    """``workflow(name)``: the module of ``workflows/<name>.py`` (loaded once per name)."""
+    root = Path(__file__).resolve().parents[2] / "workflows"
+    cache: dict[str, object] = {}
+
+    def load(name: str):
+        if name not in cache:
+            spec = importlib.util.spec_from_file_location(name, root / f"{name}.py")
+            mod = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(mod)
+            cache[name] = mod
+        return cache[name]
+
+    return load

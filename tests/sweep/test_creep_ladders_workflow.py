@@ -2,22 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _workflow():
-    spec = importlib.util.spec_from_file_location("creep_law_ladders",
-                                                  ROOT / "workflows" / "creep_law_ladders.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_the_bisection_finds_the_first_derailing_step_of_a_monotone_line():
-    wf = _workflow()
+def test_the_bisection_finds_the_first_derailing_step_of_a_monotone_line(workflow):
+    wf = workflow("creep_law_ladders")
     calls = []
 
     def derails(a):
@@ -29,8 +16,9 @@ def test_the_bisection_finds_the_first_derailing_step_of_a_monotone_line():
     assert wf._limit(lambda a: False, 1.0, 2.0, 0.5) is None
 
 
-def test_an_unknown_law_is_one_line_exit_2(capsys, tmp_path):
-    assert _workflow().main(["--laws", "she,nadal", "--json", str(tmp_path / "x.json")]) == 2
+def test_an_unknown_law_is_one_line_exit_2(capsys, tmp_path, workflow):
+    wf = workflow("creep_law_ladders")
+    assert wf.main(["--laws", "she,nadal", "--json", str(tmp_path / "x.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "valid laws are she, default, fastsim, polach" in err[0]
     assert not (tmp_path / "x.json").exists()

@@ -2,22 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _workflow():
-    spec = importlib.util.spec_from_file_location("measure_performance",
-                                                  ROOT / "workflows" / "measure_performance.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_render_names_the_machine_and_every_part():
-    wf = _workflow()
+def test_render_names_the_machine_and_every_part(workflow):
+    wf = workflow("measure_performance")
     m = wf.machine()
     assert m["cores"] >= 1 and m["numba_target"] and m["date"]
     data = {
@@ -36,7 +23,7 @@ def test_render_names_the_machine_and_every_part():
     assert "`test_bench_simulate_30s[linear]` | 0.25 |" in text
 
 
-def test_an_unknown_part_is_one_line_exit_2(capsys):
-    assert _workflow().main(["--skip", "speed"]) == 2
+def test_an_unknown_part_is_one_line_exit_2(capsys, workflow):
+    assert workflow("measure_performance").main(["--skip", "speed"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "valid parts are benchmarks, quick, tests" in err[0]

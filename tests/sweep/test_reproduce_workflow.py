@@ -2,26 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
 
-
-def _workflow():
-    spec = importlib.util.spec_from_file_location("reproduce_paper",
-                                                  ROOT / "workflows" / "reproduce_paper.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_tree_state_hashes_the_diff_and_untracked_files(tmp_path):
-    wf = _workflow()
+def test_tree_state_hashes_the_diff_and_untracked_files(tmp_path, workflow):
+    wf = workflow("reproduce_paper")
     git = ["git", "-c", "user.email=t@t", "-c", "user.name=t"]
     subprocess.run([*git, "init", "-q", str(tmp_path)], check=True)
     (tmp_path / "a.txt").write_text("1\n")
@@ -36,16 +24,16 @@ def test_tree_state_hashes_the_diff_and_untracked_files(tmp_path):
     assert wf.tree_state(ignore=("new.txt",), root=tmp_path) == (True, h1)
 
 
-def test_absolute_paths_are_found(tmp_path):
-    wf = _workflow()
+def test_absolute_paths_are_found(tmp_path, workflow):
+    wf = workflow("reproduce_paper")
     (tmp_path / "r.md").write_text("Output folder `results/paper`\n")
     (tmp_path / "r.json").write_text('{"out_dir": "/work/runs/paper9"}\n')
     (tmp_path / "r.html").write_text('<img src="data:image/png;base64,/tmp/AAAA">\n')
     assert wf.absolute_paths(tmp_path) == ["r.json:1"]
 
 
-def test_a_dirty_tree_is_refused_before_any_case_runs(tmp_path, monkeypatch, capsys):
-    wf = _workflow()
+def test_a_dirty_tree_is_refused_before_any_case_runs(tmp_path, monkeypatch, capsys, workflow):
+    wf = workflow("reproduce_paper")
     monkeypatch.setattr(wf, "tree_state", lambda *a, **k: (True, "ab" * 32))
     assert wf.main(["--preset", "smoke", "--out", str(tmp_path / "out")]) == 2
     assert "uncommitted changes" in capsys.readouterr().err
@@ -53,8 +41,8 @@ def test_a_dirty_tree_is_refused_before_any_case_runs(tmp_path, monkeypatch, cap
 
 
 @pytest.mark.slow
-def test_the_smoke_reproduction_names_one_code_version_and_no_folder(tmp_path, monkeypatch):
-    wf = _workflow()
+def test_the_smoke_reproduction_names_one_code_version_and_no_folder(tmp_path, monkeypatch, workflow):
+    wf = workflow("reproduce_paper")
     monkeypatch.setattr(wf, "tree_state", lambda *a, **k: (True, "cd" * 32))
     monkeypatch.chdir(tmp_path)  # relative paths, as from the repository root
     rep = tmp_path / "rep"
