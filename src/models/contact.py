@@ -123,11 +123,6 @@ C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW = range(9)
 N_CPARAMS = 9
 # the creep-law table argument of the laws that read none (models.creep: any 5-D array)
 NO_CREEP_TABLE = np.zeros((1, 1, 1, 1, 4))
-# forward-difference step of d T_x / d omega for the laws without an analytic slope [1/m]:
-# r * step = 1e-7 of longitudinal creepage, ~1e-4 of the saturation creepage mu N / f11
-SPIN_FD_STEP = 2.5e-7
-
-
 
 # ---------------------------------------------------------------------------------------------
 # Kernels
@@ -261,7 +256,9 @@ def creep_forces(st, omega, mu, ctab):
     ``phi = -omega sin(gamma_w) + s psi' cos(gamma)/V`` (``gamma_w`` the contact angle in the
     wheel's own frame; local frame, lateral outward). ``st`` from :func:`rail_solve`.
 
-    Returns ``(T_x [N], T_y [N], M_z [N m], dT_x/d omega [N m])``.
+    Returns ``(T_x [N], T_y [N], M_z [N m], dT_x/d omega [N m])``; for the laws other than
+    SHE's closed form the slope is an estimate (the linear slope times the law's secant
+    saturation), which :func:`spin_balance` refines by secants.
 
     References
     ----------
@@ -292,16 +289,17 @@ def creep_forces(st, omega, mu, ctab):
     f11 = st[W_F11]
     f23 = st[W_F23]
     law = int(st[W_LAW])
-    if law != LAW_SHE:  # d T_x / d omega by a forward difference
-        a = st[W_A]
-        b = st[W_B]
+    if law != LAW_SHE:
         f22 = st[W_F22]
-        f33 = st[W_F33]
-        tx, ty, mz = law_forces(law, fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu, ctab)
-        h = SPIN_FD_STEP
-        tx2, _, _ = law_forces(law, fn, a, b, f11, f22, f23, f33, xix - r * h, xiy,
-                               phi - h * st[W_SGW], mu, ctab)
-        return tx, ty, mz, (tx2 - tx) / h
+        tx, ty, mz = law_forces(law, fn, st[W_A], st[W_B], f11, f22, f23, st[W_F33], xix, xiy,
+                                phi, mu, ctab)
+        # slope without a second call: the linear slope f11 r times the law's secant
+        # saturation |T|/|T_lin| (exact at small creep; spin_balance refines it by secants)
+        lx = f11 * xix
+        ly = f22 * xiy + f23 * phi
+        tl = math.sqrt(lx * lx + ly * ly)
+        k = math.sqrt(tx * tx + ty * ty) / tl if tl > 0.0 else 1.0
+        return tx, ty, mz, k * f11 * r
     fx = -f11 * xix
     fy = -st[W_F22] * xiy - f23 * phi
     mz = f23 * xiy - st[W_F33] * phi
@@ -378,20 +376,36 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
         om = 0.5 * (lo + hi)
     else:
         om = min(max(omega, lo), hi)
+        secant = int(st_l[W_LAW]) != LAW_SHE  # laws without an analytic slope
+        om_prev = math.nan
+        m_prev = 0.0
         for _ in range(SPIN_MAXIT):
-            txl, _, _, dl = creep_forces(st_l, om, mu, ctab)
-            txr, _, _, dr = creep_forces(st_r, om, mu, ctab)
+            txl, tyl, mzl, dl = creep_forces(st_l, om, mu, ctab)
+            txr, tyr, mzr, dr = creep_forces(st_r, om, mu, ctab)
             m = st_l[W_R] * txl + st_r[W_R] * txr
             if m > 0.0:
                 hi = om
             else:
                 lo = om
             dm = st_l[W_R] * dl + st_r[W_R] * dr
+            if secant and om != om_prev and math.isfinite(om_prev):
+                ds = (m - m_prev) / (om - om_prev)
+                if ds > 0.0:
+                    dm = ds
+            om_prev = om
+            m_prev = m
             om_new = om - m / dm if dm > 0.0 else 0.5 * (lo + hi)
             if not (lo <= om_new <= hi):
                 om_new = 0.5 * (lo + hi)
             if abs(om_new - om) * st_l[W_R] < SPIN_TOL:
-                break
+                # the forces at om are those just evaluated: store them, no third call
+                st_l[W_TX] = txl
+                st_l[W_TY] = tyl
+                st_l[W_MZ] = mzl
+                st_r[W_TX] = txr
+                st_r[W_TY] = tyr
+                st_r[W_MZ] = mzr
+                return om
             om = om_new
     spin_update(st_l, om, mu, ctab)
     spin_update(st_r, om, mu, ctab)

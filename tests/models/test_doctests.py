@@ -25,6 +25,7 @@ import models
 MODULES = sorted(m.name for m in pkgutil.iter_modules(models.__path__))
 # modules whose public API must carry Examples (models._jit documents itself)
 DOCUMENTED = ("contact", "contact_geometry", "creep", "excitation", "modes", "indices", "line",
+              "wheelset",
               "parameter_sets",
               "params", "records", "simulate", "structure", "track", "track_field", "units",
               "vehicle")
