@@ -1,0 +1,220 @@
+"""Which modelling assumption moves each headline (issue 16 item 4): one switch at a time.
+
+    python workflows/attribution.py                        # every variant, then docs/fidelity.json
+    python workflows/attribution.py --variants baseline,she --out results/attribution
+    python workflows/attribution.py --analyze-only         # tables from the existing stores
+
+Each variant is the baseline with one assumption switched (:data:`VARIANTS`: Hydra overrides).
+Each runs through the sweep engine (``railsweep run`` semantics, ``search=adaptive``) on the
+``attribution`` preset (conf/preset/attribution.yaml: 14 seismic waves and the sine ladder
+0.5–2 Hz on khy 0.3 at feq 1, 2 and 10 Hz, single kinks at 120/260/400 km/h). Every variant
+writes its own stores under ``--out/<variant>/``, so a rerun resumes whatever is missing.
+
+The baseline is the candidate default: ``contact.creep_law=default`` (FASTSIM tabulated,
+docs/creep.md), everything else as configured.
+
+Headlines per variant (:func:`headlines`), each difference to the baseline with a 90 %
+bootstrap CI that resamples whole waves, the same resample for both sides (paired):
+
+* ``share_below_eq2``: share of the seismic limits whose PSA lies below the paper's Eq. (2) at
+  their T'eq;
+* ``median_psa_over_eq2``: the median of PSA / Eq. (2) over those limits;
+* ``psa_fs_below_0.5``: the median PSA at the limit of the lines with fs < 0.5 Hz;
+* ``sine_<f>hz``: the sine limit [m/s^2] at feq = 10 Hz (one line each: no CI; resolution one
+  ladder step, 0.95 m/s^2 at 21 steps to 2000 gal);
+* ``kink_c``: C of θ_lim = C / V, the median of θ_lim V over the three speeds [rad m/s].
+
+Writes ``--json`` (default docs/fidelity.json) and prints the markdown table of
+docs/fidelity.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = ("contact.creep_law=default",)
+# name -> (overrides on top of the baseline, what it switches)
+VARIANTS: dict[str, tuple[tuple[str, ...], str]] = {
+    "baseline": ((), "creep law default (FASTSIM table), as configured otherwise"),
+    "she": (("contact.creep_law=she",), "creep law: SHE-saturated linear Kalker with spin"),
+    "polach": (("contact.creep_law=polach",), "creep law: Polach 1999 with spin"),
+    "constant": (("contact.creep_law=she", "contact.contact_mechanics=constant"),
+                 "contact mechanics: constant stiffness and creep coefficients (SHE)"),
+    "linear_dampers": (("vehicle.damper_model=linear",), "dampers: linear dashpots"),
+    "unrolled_table": (("contact.roll_range=0",), "contact table: no roll axis (legacy 1-D)"),
+    "cg_1.59": (("vehicle.body_cg_height=1.59",), "body CG height 1.59 m (sum of cited heights)"),
+    "flange_70": (("contact.flange_angle_deg=70",), "flange angle 70 deg"),
+    "mu_0.25": (("contact.mu=0.25",), "friction 0.25"),
+    "mu_0.35": (("contact.mu=0.35",), "friction 0.35"),
+}
+STUDIES = ("vibration", "differential")
+SINE_FEQ = 10.0
+CI = 0.90
+
+
+def run_variant(name: str, out: Path, quiet: bool = True) -> float:
+    """Run (or resume) one variant's studies; returns the wall time [s]."""
+    from sweep.engine.run import run
+
+    t0 = time.perf_counter()
+    for study in STUDIES:
+        run([f"study={study}", "preset=attribution", "search=adaptive", f"out={out / name}",
+             "analyze=false", *BASE, *VARIANTS[name][0]], quiet=quiet)
+    return time.perf_counter() - t0
+
+
+def _seismic(folder: Path):
+    from sweep.analysis.fit import eq2_paper
+    from sweep.analysis.limits import open_study, vibration_limits
+    from sweep.analysis.stats import limit_table
+
+    vlim = vibration_limits(open_study(folder / "vibration.zarr"))
+    tab = limit_table(vlim, "seismic")
+    key = [f"{w}|{f:g}" for w, f in zip(tab["wave"].values, tab["feq"].values, strict=True)]
+    psa = np.asarray(tab["psa"].values, float)
+    ratio = psa / eq2_paper(np.asarray(tab["teq_prime"].values, float))
+    fs = np.asarray(tab["fs"].values, float)
+    sine = vlim.sel(wave=vlim["wave_kind"].values == "sine")
+    return dict(zip(key, zip(ratio, psa, fs, strict=True), strict=True)), sine
+
+
+def _stats(rows: dict, waves: list[str], keys: list[str], w: np.ndarray | None = None) -> dict:
+    ratio = np.array([rows[k][0] if k in rows else np.nan for k in keys])
+    psa = np.array([rows[k][1] if k in rows else np.nan for k in keys])
+    fs = np.array([rows[k][2] if k in rows else np.nan for k in keys])
+    w = np.ones(len(keys)) if w is None else w
+    ok = np.isfinite(ratio) & (w > 0)
+    out = {"share_below_eq2": float(np.sum(w[ok] * (ratio[ok] < 1.0)) / np.sum(w[ok]))
+           if ok.any() else math.nan,
+           "median_psa_over_eq2": _wmedian(ratio[ok], w[ok]),
+           "n_limits": int(np.sum(ok & (w > 0)))}
+    low = ok & (fs < 0.5)
+    out["psa_fs_below_0.5"] = _wmedian(psa[low], w[low]) if low.any() else math.nan
+    return out
+
+
+def _wmedian(x: np.ndarray, w: np.ndarray) -> float:
+    if not len(x):
+        return math.nan
+    o = np.argsort(x)
+    c = np.cumsum(w[o])
+    return float(x[o][np.searchsorted(c, 0.5 * c[-1])])
+
+
+def headlines(folder: Path) -> dict:
+    """The headline numbers of one variant's stores (module docstring)."""
+    from sweep.analysis.limits import differential_limits, open_study
+
+    rows, sine = _seismic(folder)
+    keys = sorted(rows)
+    out = _stats(rows, [k.split("|")[0] for k in keys], keys)
+    lim = sine["amplitude_lim"].sel(feq=SINE_FEQ).squeeze(drop=True)
+    for wv in sine["wave"].values:
+        f = float(sine["sine_frequency"].sel(wave=wv)) if "sine_frequency" in sine else math.nan
+        val = float(lim.sel(wave=wv).values.ravel()[0])
+        out[f"sine_{f:g}hz"] = val
+    dl = differential_limits(open_study(folder / "differential.zarr"))
+    th = dl["theta_lim"].sel(vehicle="A", shape="single").squeeze(drop=True)
+    speeds = np.asarray(th["speed"].values, float)
+    v = speeds / 3.6 if speeds.max() > 100 else speeds
+    prod = np.asarray(th.values, float) * v
+    out["kink_c"] = float(np.nanmedian(prod)) if np.isfinite(prod).any() else math.nan
+    for s, t in zip(speeds, np.asarray(th.values, float), strict=True):
+        out[f"kink_theta_{s:g}"] = float(t)
+    return out
+
+
+def paired_ci(base: Path, other: Path, n_boot: int = 400, seed: int = 0) -> dict:
+    """90 % CI of (other - baseline) for the seismic headlines, resampling whole waves."""
+    rb, _ = _seismic(base)
+    ro, _ = _seismic(other)
+    keys = sorted(set(rb) | set(ro))
+    waves = sorted({k.split("|")[0] for k in keys})
+    idx = {w: i for i, w in enumerate(waves)}
+    lab = np.array([idx[k.split("|")[0]] for k in keys])
+    rng = np.random.default_rng(seed)
+    diffs: dict[str, list[float]] = {}
+    for _ in range(n_boot):
+        counts = rng.multinomial(len(waves), np.full(len(waves), 1.0 / len(waves)))
+        w = counts[lab].astype(float)
+        sb, so = _stats(rb, waves, keys, w), _stats(ro, waves, keys, w)
+        for k in ("share_below_eq2", "median_psa_over_eq2", "psa_fs_below_0.5"):
+            diffs.setdefault(k, []).append(so[k] - sb[k])
+    lo, hi = (1 - CI) / 2, (1 + CI) / 2
+    return {k: [float(np.nanquantile(v, lo)), float(np.nanquantile(v, hi))]
+            if np.isfinite(v).any() else [math.nan, math.nan] for k, v in diffs.items()}
+
+
+def _fmt(x: float, digits: int = 2) -> str:
+    return "–" if not math.isfinite(x) else f"{x:.{digits}f}"
+
+
+def table(res: dict) -> str:
+    """Markdown: one row per variant, the headline and its difference to the baseline."""
+    base = res["baseline"]["headlines"]
+    cols = [k for k in base if k not in ("n_limits",) and not k.startswith("kink_theta")]
+    lines = ["| variant | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+    for name, r in res.items():
+        h = r["headlines"]
+        cells = []
+        for k in cols:
+            v = h.get(k, math.nan)
+            if name == "baseline":
+                cells.append(_fmt(v, 4 if k == "kink_c" else 2))
+                continue
+            d = v - base.get(k, math.nan)
+            ci = r.get("ci", {}).get(k)
+            s = f"{_fmt(v, 4 if k == 'kink_c' else 2)} ({d:+.{4 if k == 'kink_c' else 2}f}"
+            s += f", CI {ci[0]:+.2f}..{ci[1]:+.2f})" if ci and math.isfinite(ci[0]) else ")"
+            cells.append(s)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/attribution", help="stores (default results/attribution)")
+    ap.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated subset")
+    ap.add_argument("--json", default=str(ROOT / "docs" / "fidelity.json"))
+    ap.add_argument("--analyze-only", action="store_true", help="no runs: tables from the stores")
+    ap.add_argument("--n-boot", type=int, default=400)
+    args = ap.parse_args(argv)
+    names = [n for n in args.variants.split(",") if n]
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown:
+        print(f"attribution: error: unknown variant {unknown[0]!r}; valid variants are "
+              f"{', '.join(VARIANTS)}", file=sys.stderr)
+        return 2
+    if "baseline" not in names:
+        names.insert(0, "baseline")
+    out = Path(args.out)
+    walls = {}
+    if not args.analyze_only:
+        for n in names:
+            walls[n] = run_variant(n, out)
+            print(f"attribution: {n} done in {walls[n]:.0f} s", file=sys.stderr)
+    res = {}
+    for n in names:
+        r = {"overrides": [*BASE, *VARIANTS[n][0]], "switch": VARIANTS[n][1],
+             "headlines": headlines(out / n)}
+        if n in walls:
+            r["wall_s"] = round(walls[n], 1)
+        if n != "baseline":
+            r["ci"] = paired_ci(out / "baseline", out / n, args.n_boot)
+        res[n] = r
+    Path(args.json).write_text(json.dumps({"preset": "attribution", "search": "adaptive",
+                                           "ci_level": CI, "variants": res}, indent=1) + "\n")
+    print(table(res))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
