@@ -570,6 +570,11 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     y = y_guess
     lo = -math.inf
     hi = math.inf
+    # laws other than SHE's closed form: _wheel_eval's slope is SHE's, so after the first step
+    # the secant of the residual between iterates is the better slope (no extra law calls)
+    secant = int(cp[C_LAW]) != LAW_SHE
+    y_prev = math.nan
+    h_prev = 0.0
     for _ in range(RAIL_MAXIT):
         h, dh = _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w,
                             zdot_l, v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st, ctab)
@@ -579,6 +584,13 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
             hi = y
         else:
             lo = y
+        if secant:
+            if y != y_prev and math.isfinite(y_prev):
+                ds = (h - h_prev) / (y - y_prev)
+                if ds > 0.0:
+                    dh = ds
+            y_prev = y
+            h_prev = h
         y_new = y - h / dh
         if not (lo < y_new < hi):
             y_new = 0.5 * (lo + hi)  # a bracket exists and the Newton step left it
