@@ -12,6 +12,7 @@ import datetime as _dt
 import html
 import json
 import math
+import re
 import time
 import warnings
 from pathlib import Path
@@ -67,8 +68,26 @@ def store_summary(ds: xr.Dataset, lim: xr.Dataset, path: Path) -> dict:
     }
 
 
-def load_limits(out_dir: Path, dest: Path | None = None) -> tuple[dict, dict, list[str]]:
+def relabel_out(config_yaml: str, label: str) -> str:
+    r"""``config_yaml`` with its top-level ``out:`` value replaced by ``label``.
+
+    ``out`` is where the run wrote, a path of that machine; the config hash leaves it out
+    (:data:`sweep.engine.store.HASH_EXCLUDE`), so a committed report may name it by a label.
+
+    Examples
+    --------
+    >>> relabel_out("cluster: local\nout: runs/paper\nsearch: adaptive\n", "paper")
+    'cluster: local\nout: paper\nsearch: adaptive\n'
+    """
+    return re.sub(r"(?m)^out: .*$", lambda _: f"out: {label}", config_yaml)
+
+
+def load_limits(out_dir: Path, dest: Path | None = None, out_label: str | None = None
+                ) -> tuple[dict, dict, list[str]]:
     """Compute the limits of every study store in ``out_dir``; write them to ``dest``.
+
+    With ``out_label``, the written cubes' ``config_yaml`` names the results folder by that
+    label (:func:`relabel_out`) and carry ``out_relabelled``.
 
     Returns
     -------
@@ -88,6 +107,9 @@ def load_limits(out_dir: Path, dest: Path | None = None) -> tuple[dict, dict, li
             continue
         ds = open_study(path)
         lim = study_limits(ds, limits.get("differential"))
+        if out_label is not None and "config_yaml" in lim.attrs:
+            lim.attrs["config_yaml"] = relabel_out(lim.attrs["config_yaml"], out_label)
+            lim.attrs["out_relabelled"] = f"config_yaml's out is the label {out_label!r}"
         write_limits(lim, (dest or out_dir) / f"{name}-limits.zarr")
         limits[name] = lim
         studies[name] = {"present": True, **store_summary(ds, lim, path)}
@@ -519,7 +541,7 @@ def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: floa
                                 "differential.zarr, coupled.zarr) to analyse")
     dest = Path(report_dir) if report_dir is not None else out_dir
     dest.mkdir(parents=True, exist_ok=True)
-    limits, studies, notes = load_limits(out_dir, dest)
+    limits, studies, notes = load_limits(out_dir, dest, out_label)
     head: dict[str, Any] = {}
     parts: dict[str, Any] = {}
     fits: dict[str, Any] = {}
