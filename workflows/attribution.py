@@ -21,8 +21,9 @@ bootstrap CI that resamples whole waves, the same resample for both sides (paire
 * ``median_psa_over_eq2``: the median of PSA / Eq. (2) over those limits;
 * ``psa_fs_below_0.5``: the median PSA at the limit of the lines with fs < 0.5 Hz;
 * ``sine_<f>hz``: the sine limit [m/s^2] at feq = 10 Hz (one line each: no CI; resolution one
-  ladder step, 0.95 m/s^2 at 21 steps to 2000 gal);
-* ``kink_c``: C of θ_lim = C / V, the median of θ_lim V over the three speeds [rad m/s].
+  ladder step, 1 m/s^2 at 21 steps to 2000 gal);
+* ``kink_c``: C of θ_lim = C / V, the median of θ_lim V over the speeds that derail within
+  the Table 1 angles (up to 40 mrad) [rad m/s]; ``kink_theta_<v>kmh`` each θ_lim [rad].
 
 Writes ``--json`` (default docs/fidelity.json) and prints the markdown table of
 docs/fidelity.md.
@@ -123,12 +124,13 @@ def headlines(folder: Path) -> dict:
         out[f"sine_{f:g}hz"] = val
     dl = differential_limits(open_study(folder / "differential.zarr"))
     th = dl["theta_lim"].sel(vehicle="A", shape="single").squeeze(drop=True)
-    speeds = np.asarray(th["speed"].values, float)
-    v = speeds / 3.6 if speeds.max() > 100 else speeds
+    v = np.asarray(th["speed"].values, float)  # [m/s] (the cube's unit)
+    if th["speed"].attrs.get("units", "m/s") == "km/h":
+        v = v / 3.6
     prod = np.asarray(th.values, float) * v
     out["kink_c"] = float(np.nanmedian(prod)) if np.isfinite(prod).any() else math.nan
-    for s, t in zip(speeds, np.asarray(th.values, float), strict=True):
-        out[f"kink_theta_{s:g}"] = float(t)
+    for s, t in zip(v * 3.6, np.asarray(th.values, float), strict=True):
+        out[f"kink_theta_{round(s):d}kmh"] = float(t)
     return out
 
 
