@@ -313,6 +313,13 @@ def creep_forces(st, omega, mu, ctab):
 
 
 @inline_kernel
+def _store_forces(st, tx, ty, mz):
+    st[W_TX] = tx
+    st[W_TY] = ty
+    st[W_MZ] = mz
+
+
+@inline_kernel
 def spin_update(st, omega, mu, ctab):
     """Store the creep forces of one wheel at spin ``omega`` in ``st`` (``W_TX``, ``W_TY``,
     ``W_MZ``) and return how far ``T_y`` moved from the rail solve's value [N].
@@ -327,9 +334,7 @@ def spin_update(st, omega, mu, ctab):
     (0.0, True)
     """
     fx, fy, mz, _ = creep_forces(st, omega, mu, ctab)
-    st[W_TX] = fx
-    st[W_TY] = fy
-    st[W_MZ] = mz
+    _store_forces(st, fx, fy, mz)
     return abs(fy - st[W_FY]) * st[W_CG]
 
 
@@ -399,12 +404,8 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
                 om_new = 0.5 * (lo + hi)
             if abs(om_new - om) * st_l[W_R] < SPIN_TOL:
                 # the forces at om are those just evaluated: store them, no third call
-                st_l[W_TX] = txl
-                st_l[W_TY] = tyl
-                st_l[W_MZ] = mzl
-                st_r[W_TX] = txr
-                st_r[W_TY] = tyr
-                st_r[W_MZ] = mzr
+                _store_forces(st_l, txl, tyl, mzl)
+                _store_forces(st_r, txr, tyr, mzr)
                 return om
             om = om_new
     spin_update(st_l, om, mu, ctab)

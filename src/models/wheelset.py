@@ -117,6 +117,12 @@ def nadal_limit(delta: float, mu: float) -> float:
     return (t - mu) / (1.0 + mu * t)
 
 
+def _largest_angle(tab) -> float:
+    """Largest contact angle [rad] of a 2-D contact table's zero-roll row."""
+    row = level_row(tab.a0, tab.da, tab.data.shape[0])
+    return float(math.asin(min(1.0, float(np.max(tab.data[row, :, T_SIN])))))
+
+
 def max_contact_angle(wheel_rail: WheelRailParams | None = None) -> float:
     """Largest contact angle [rad] of the level wheel on its rail (contact table, zero roll).
 
@@ -128,10 +134,7 @@ def max_contact_angle(wheel_rail: WheelRailParams | None = None) -> float:
     >>> round(math.degrees(max_contact_angle()), 1)
     65.0
     """
-    p = wheel_rail or WheelRailParams()
-    tab = contact_table_2d(p)
-    row = level_row(tab.a0, tab.da, tab.data.shape[0])
-    return float(math.asin(min(1.0, float(np.max(tab.data[row, :, T_SIN])))))
+    return _largest_angle(contact_table_2d(wheel_rail or WheelRailParams()))
 
 
 @kernel
@@ -314,7 +317,6 @@ def _snap(residual, y0: np.ndarray, h_ratio: float, angle: float, load: float, o
             y = y + min(1.0, 2.0 / max(float(np.max(np.abs(dy))), 1e-30)) * dy
         else:
             continue
-        res3(y)
         if np.max(np.abs(res3(y))) < 2e-5 and y[0] > y0[0] + 0.25 and out[5] >= angle:
             return y
     return None
@@ -364,7 +366,7 @@ def climb_path(aoa: float, mu: float = 0.3, creep_law: str | None = None,
                          out)
         return np.array([out[1] / load - 1.0, out[2] / (load * p.contact_half_distance)])
 
-    d_max = max_contact_angle(p)
+    d_max = _largest_angle(tab)  # the table _setup built
     rows = []
     y = np.zeros(3)
     tangent = np.array([1.0, 0.0, 0.0])
