@@ -188,6 +188,7 @@ def table_value(tab, ia, ib, fa, i, f, c):
 # Rail-equilibrium solve: stop when the force residual is below this [N] (the forces are ~1e4-1e5 N)
 RAIL_TOL = 0.5
 RAIL_MAXIT = 16
+RAIL_STEP_MAX = 2e-3  # [m] largest iteration step (deflections are < 7 mm; steps are ~um)
 # Spin balance of a wheelset: Newton on the axle torque; stop when the spin creepage moves by less
 SPIN_TOL = 1e-8  # [1] (r0 * d Omega; 0.1 N of T_x)
 SPIN_MAXIT = 8
@@ -195,9 +196,11 @@ SPIN_OUTER = 3  # rail solves repeated with the new spin while it moves T_y by m
 SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force
 
 # Per-wheel contact state (filled by rail_solve, read by creep_forces and spin_balance)
+# (W_CTX, W_CTY, W_CMZ: the law's forces at the spin W_COM of the last rail-solve evaluation,
+# which spin_balance's first iterate reuses; W_COM is NaN when there are none)
 (W_FN, W_F11, W_F22, W_F23, W_F33, W_XIX0, W_XIY, W_SGW, W_SPIN0, W_R, W_SG, W_CG, W_XI,
- W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW) = range(22)
-N_WSTATE = 22
+ W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CTY, W_CMZ, W_COM) = range(26)
+N_WSTATE = 26
 
 
 @inline_kernel
@@ -291,8 +294,11 @@ def creep_forces(st, omega, mu, ctab):
     law = int(st[W_LAW])
     if law != LAW_SHE:
         f22 = st[W_F22]
-        tx, ty, mz = law_forces(law, fn, st[W_A], st[W_B], f11, f22, f23, st[W_F33], xix, xiy,
-                                phi, mu, ctab)
+        if omega == st[W_COM]:  # the rail solve's last evaluation: the same inputs, bit for bit
+            tx, ty, mz = st[W_CTX], st[W_CTY], st[W_CMZ]
+        else:
+            tx, ty, mz = law_forces(law, fn, st[W_A], st[W_B], f11, f22, f23, st[W_F33], xix,
+                                    xiy, phi, mu, ctab)
         # slope without a second call: the linear slope f11 r times the law's secant
         # saturation |T|/|T_lin| (exact at small creep; spin_balance refines it by secants)
         lx = f11 * xix
@@ -455,6 +461,7 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
     st[W_Y] = y
     st[W_FN] = 0.0
     st[W_FY] = 0.0
+    st[W_COM] = math.nan
     if dn <= 0.0:
         return kt * y, kt
     inv_g = 1.0 / table_value(tab, ia, ib, fa, i, f, T_G)
@@ -493,8 +500,12 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
         b = table_value(tab, ia, ib, fa, i, f, T_B1) * sx
         st[W_A] = a
         st[W_B] = b
-        _, fy, _ = law_forces(law, fn, a, b, f11, f22, f23, f33, xix0 - r * omega, xiy, phi,
-                              cp[C_MU], ctab)
+        tx, fy, mz = law_forces(law, fn, a, b, f11, f22, f23, f33, xix0 - r * omega, xiy, phi,
+                                cp[C_MU], ctab)
+        st[W_CTX] = tx
+        st[W_CTY] = fy
+        st[W_CMZ] = mz
+        st[W_COM] = omega
     st[W_FY] = fy
     st[W_FN] = fn
     st[W_F11] = f11
@@ -563,7 +574,7 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     >>> ia, ib, fa = roll_cell(tab.a0, 0.0, tab.data.shape[0], 0.0)
     >>> y = rail_solve(cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, 0.0, 0.0,
     ...                0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, st,
-    ...                NO_CREEP_TABLE)
+    ...                creep_table(p))
     >>> push = st[W_FN] * st[W_SG] - st[W_FY] * st[W_CG]
     >>> bool(abs(p.rail_tilt_stiffness * y - push) <= RAIL_TOL), round(y / y0, 6)
     (True, 1.0)
@@ -581,22 +592,101 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
                             zdot_l, v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st, ctab)
         if abs(h) <= RAIL_TOL:
             break
-        if h > 0.0:
-            hi = y
-        else:
-            lo = y
-        if secant:
-            if y != y_prev and math.isfinite(y_prev):
-                ds = (h - h_prev) / (y - y_prev)
-                if ds > 0.0:
-                    dh = ds
-            y_prev = y
-            h_prev = h
-        y_new = y - h / dh
-        if not (lo < y_new < hi):
-            y_new = 0.5 * (lo + hi)  # a bracket exists and the Newton step left it
-        y = y_new
+        y, lo, hi, y_prev, h_prev = _rail_step(h, dh, y, lo, hi, secant, y_prev, h_prev)
     return st[W_Y]
+
+
+@inline_kernel
+def _rail_step(h, dh, y, lo, hi, secant, y_prev, h_prev):
+    """One safeguarded Newton (or secant) step of :func:`rail_solve` from residual ``h``."""
+    if h > 0.0:
+        hi = y
+    else:
+        lo = y
+    if secant:
+        if y != y_prev and math.isfinite(y_prev):
+            ds = (h - h_prev) / (y - y_prev)
+            if ds > 0.0:
+                dh = ds
+        y_prev = y
+        h_prev = h
+    step = h / dh
+    # a flat slope (a secant across the jump of the contact point, or the Newton floor) can
+    # step far beyond the wheel's faces onto a spurious root: at most RAIL_STEP_MAX per step
+    if abs(step) > RAIL_STEP_MAX:
+        step = math.copysign(RAIL_STEP_MAX, step)
+    y_new = y - step
+    if not (lo < y_new < hi):
+        y_new = 0.5 * (lo + hi)  # a bracket exists and the Newton step left it
+    return y_new, lo, hi, y_prev, h_prev
+
+
+@inline_kernel
+def rail_solve_pair(cp, tab, e0, inv_de, ca, sa, psidot, omega, inv_dt, inv_v, left, right,
+                    st_l, st_r, ctab):
+    """:func:`rail_solve` of a wheelset's left (``s = +1``, roll sine ``+sa``) and right
+    (``s = -1``, ``-sa``) wheels in lockstep: the same iterates, bit for bit, as two calls.
+
+    The two Newton chains are independent, so interleaving them lets the CPU overlap one
+    wheel's evaluation with the other's (each evaluation otherwise waits on the last).
+    ``left``/``right``: each wheel's ``(ia, ib, fa, e_w, z_o, edot_w, zdot_l, v_eta0, y_old,
+    y_guess)`` of :func:`rail_solve` (a tuple: CPython passes calls of more than 30 arguments
+    as ``*args``, which Numba cannot inline).
+
+    Examples
+    --------
+    Both wheels of a centred wheelset at rest, solved in lockstep, give the states of two
+    :func:`rail_solve` calls bit for bit:
+
+    >>> from models.contact_geometry import contact_table_2d
+    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)
+    >>> tab = contact_table_2d(p)
+    >>> y0, dz0, zeta0, r_s = static_contact(p, 56e3)
+    >>> cp, ct = contact_arrays(p, dz0, zeta0, y0, r_s), creep_table(p)
+    >>> args = (cp, tab.data, tab.e0, 1.0 / tab.de)
+    >>> wheel = (0, 0, 0.0, 1e-3, 0.0, 0.0, 0.0, 0.0, y0, y0)  # 1 mm outward, at rest
+    >>> pair = np.zeros((2, N_WSTATE))
+    >>> rail_solve_pair(*args, 1.0, 0.0, 0.0, 1.0 / r_s, 1.0 / 5e-4, 1.0 / 70.0, wheel,
+    ...                 wheel, pair[0], pair[1], ct)
+    >>> one = np.zeros((2, N_WSTATE))
+    >>> for k, s in enumerate((1.0, -1.0)):
+    ...     _ = rail_solve(*args, 0, 0, 0.0, 1.0, 0.0, s, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ...                    1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, one[k], ct)
+    >>> bool(np.array_equal(pair, one, equal_nan=True))
+    True
+    """
+    ia_l, ib_l, fa_l, e_wl, z_ol, edot_wl, zdot_ll, v_eta0l, y_oldl, y_guessl = left
+    ia_r, ib_r, fa_r, e_wr, z_or, edot_wr, zdot_lr, v_eta0r, y_oldr, y_guessr = right
+    secant = int(cp[C_LAW]) != LAW_SHE
+    yl = y_guessl
+    yr = y_guessr
+    lol = lor = -math.inf
+    hil = hir = math.inf
+    ypl = ypr = math.nan
+    hpl = hpr = 0.0
+    hl = dhl = hr = dhr = 0.0
+    done_l = done_r = False
+    for _ in range(RAIL_MAXIT):
+        if not done_l:
+            hl, dhl = _wheel_eval(cp, tab, e0, inv_de, ia_l, ib_l, fa_l, ca, sa, 1.0, e_wl, z_ol,
+                                  edot_wl, zdot_ll, v_eta0l, psidot, omega, yl, y_oldl, inv_dt,
+                                  inv_v, st_l, ctab)
+        if not done_r:
+            hr, dhr = _wheel_eval(cp, tab, e0, inv_de, ia_r, ib_r, fa_r, ca, -sa, -1.0, e_wr,
+                                  z_or, edot_wr, zdot_lr, v_eta0r, psidot, omega, yr, y_oldr,
+                                  inv_dt, inv_v, st_r, ctab)
+        if not done_l:
+            if abs(hl) <= RAIL_TOL:
+                done_l = True
+            else:
+                yl, lol, hil, ypl, hpl = _rail_step(hl, dhl, yl, lol, hil, secant, ypl, hpl)
+        if not done_r:
+            if abs(hr) <= RAIL_TOL:
+                done_r = True
+            else:
+                yr, lor, hir, ypr, hpr = _rail_step(hr, dhr, yr, lor, hir, secant, ypr, hpr)
+        if done_l and done_r:
+            break
 
 
 @inline_kernel
@@ -658,7 +748,7 @@ def wheel_forces(cp, tab, e0, inv_de, a0, inv_da, s, e_w, alpha, z_o, edot_w, zd
     >>> def forces(z_o):
     ...     return wheel_forces(cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, 0.0, 1.0, 0.0, 0.0,
     ...                         z_o, 0.0, 0.0, 0.0, 0.0, 1.0 / r_s, y0, 1.0 / 5e-4, 1.0 / 70.0,
-    ...                         NO_CREEP_TABLE)
+    ...                         creep_table(p))
     >>> lat, vert, tx, mz, fn, y_r, r, xi, dz = forces(0.0)
     >>> round(vert / load, 6), round(y_r / y0, 6), round(r, 3)
     (1.0, 1.0, 0.43)
@@ -739,12 +829,12 @@ def static_contact(p: WheelRailParams, load: float) -> tuple[float, float, float
     Examples
     --------
     Under 56 kN the Hertz approach is about 72 um (docs/references.md §3.5); the rest spin
-    force pushes the rail head outward by about 10 um:
+    force pushes the rail head outward by about 9 um (10 um with the SHE law):
 
     >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)  # a small, fast table
     >>> y0, dz0, zeta0, r_s = static_contact(p, 56e3)
     >>> round(dz0 * 1e6), round(y0 * 1e6), round(r_s, 3)
-    (72, 10, 0.43)
+    (72, 9, 0.43)
     """
     out = _static_state(p, float(load))
     return float(out[0]), float(out[1]), float(out[2]), float(out[3])
@@ -784,8 +874,10 @@ def creep_table(p: WheelRailParams) -> np.ndarray:
 
     Examples
     --------
-    >>> creep_table(WheelRailParams()) is NO_CREEP_TABLE  # she reads no table
+    >>> creep_table(WheelRailParams(creep_law="she")) is NO_CREEP_TABLE  # she reads no table
     True
+    >>> creep_table(WheelRailParams()).shape  # the default law's FASTSIM table
+    (12, 25, 16, 21, 4)
     """
     if p.creep_law == "default":
         from models.creep import default_table

@@ -563,6 +563,8 @@ def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
         return 0.0, 0.0, 0.0
     nz, nt = table.shape[0], table.shape[1]
     nth, nb = table.shape[2] - 2, table.shape[3] - 2
+    if nz < 2 or nt < 2 or nth < 2 or nb < 2:  # not default_table() (e.g. NO_CREEP_TABLE): loud
+        return math.nan, math.nan, math.nan
     uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
     ut = r / (1.0 + r) * (nt - 1)
     uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)

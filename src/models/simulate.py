@@ -45,6 +45,7 @@ from models.contact import (
     SPIN_FORCE_TOL,
     SPIN_OUTER,
     W_CG,
+    W_FN,
     W_FY,
     W_R,
     W_TY,
@@ -52,7 +53,7 @@ from models.contact import (
     W_Y,
     contact_arrays,
     creep_table,
-    rail_solve,
+    rail_solve_pair,
     roll_cell,
     spin_balance,
     static_contact,
@@ -82,6 +83,9 @@ DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [
 SPEED_MAX = 200.0  # fastest running speed the model accepts [m/s] (720 km/h)
 DT_MAX = 0.002  # largest integrator step [s]: beyond ~2 ms the Hertz contact (~175 Hz) is unstable
 _BLOWUP = 10.0  # |DOF| beyond which a run is declared unstable [m or rad]
+# |rail head deflection| beyond which a run is declared unstable [m]: a 200 kN flange force on
+# the 3e7 N/m rail-tilt spring deflects it 7 mm
+RAIL_ABSURD = 0.03
 LATERAL_DOFS = (BODY, *BOGIE, *WHEELSET)  # the y DOF of every body (initial_lateral_offset)
 
 # history channels
@@ -231,23 +235,30 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
         # redo the rail solves while the spin still moves (rarely more than once)
         om = 2.0 * omg[i] - omg[4 + i]
         for it in range(SPIN_OUTER):
-            for side in range(2):
-                w = 2 * i + side
-                sgn = 1.0 - 2.0 * side
-                alpha = sgn * phi
-                ia, ib, fa = roll_cell(ta0, tinv_da, n_roll, alpha)
-                e_w = sgn * (u + r0 * sph) + b0 * (cph - 1.0)
-                ed_w = sgn * (udot + r0 * cph * phid) - b0 * sph * phid
-                z_o = q[b + 1] + sgn * b0 * sph + r0 * (1.0 - cph)
-                yc = sgn * (b0 + xi_w[w])
-                zd_l = v[b + 1] + yc * phid
-                v_eta = sgn * (v[b] + r0 * phid - v_rail - speed * psi)
-                y_old = y_rd[w]
-                guess = 2.0 * y_old - y_rp[w] if it == 0 else wst[w, W_Y]
-                rail_solve(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o,
-                           ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w],
-                           ctab)
+            wl = 2 * i
+            wr = wl + 1
+            ia_l, ib_l, fa_l = roll_cell(ta0, tinv_da, n_roll, phi)
+            ia_r, ib_r, fa_r = roll_cell(ta0, tinv_da, n_roll, -phi)
+            e_wl = u + r0 * sph + b0 * (cph - 1.0)
+            e_wr = -(u + r0 * sph) + b0 * (cph - 1.0)
+            ed_wl = udot + r0 * cph * phid - b0 * sph * phid
+            ed_wr = -(udot + r0 * cph * phid) - b0 * sph * phid
+            z_ol = q[b + 1] + b0 * sph + r0 * (1.0 - cph)
+            z_or = q[b + 1] - b0 * sph + r0 * (1.0 - cph)
+            zd_ll = v[b + 1] + (b0 + xi_w[wl]) * phid
+            zd_lr = v[b + 1] + (-(b0 + xi_w[wr])) * phid
+            v_eta = v[b] + r0 * phid - v_rail - speed * psi
+            gl = 2.0 * y_rd[wl] - y_rp[wl] if it == 0 else wst[wl, W_Y]
+            gr = 2.0 * y_rd[wr] - y_rp[wr] if it == 0 else wst[wr, W_Y]
+            rail_solve_pair(cp, tab, te0, tinv_de, cph, sph, psid, om, inv_dt, inv_v,
+                            (ia_l, ib_l, fa_l, e_wl, z_ol, ed_wl, zd_ll, v_eta, y_rd[wl], gl),
+                            (ia_r, ib_r, fa_r, e_wr, z_or, ed_wr, zd_lr, -v_eta, y_rd[wr], gr),
+                            wst[wl], wst[wr], ctab)
             om = spin_balance(wst[2 * i], wst[2 * i + 1], om, mu, ctab)
+            if wst[wl, W_FN] <= 0.0 and wst[wr, W_FN] <= 0.0:
+                # airborne axle: no torque, so it keeps the last step's spin (spin_balance
+                # returns the guess, an extrapolation that would drift on at the last slope)
+                om = omg[i]
             # the rail solves saw the old spin through T_y only: redo them if T_y moved
             stl = wst[2 * i]
             str_ = wst[2 * i + 1]
@@ -374,7 +385,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
             for w in range(8):
                 if w_out[w, 1] > max_lift:
                     max_lift = w_out[w, 1]
-            if not (max_lat < 1.0):  # NaN, or a jump no real derailment makes
+            if not (max_lat < 1.0) or _rail_absurd(y_rd):  # NaN, or a jump no derailment makes
                 status = 1
                 running = False
                 scal[R_STEP_BAD] = n_steps
@@ -424,6 +435,16 @@ def _cos_sin(x):
         s = x * (1.0 - x2 * (1.0 / 6.0 - x2 * (1.0 / 120.0 - x2 * (1.0 / 5040.0 - x2 * (1.0 / 362880.0)))))
         return c, s
     return math.cos(x), math.sin(x)
+
+
+@inline_kernel
+def _rail_absurd(y_rd):
+    """True when a rail deflection is non-finite or beyond :data:`RAIL_ABSURD`: a rail solve
+    that found a spurious root (a contact beyond the wheel's faces), not a state of the track."""
+    for w in range(y_rd.shape[0]):
+        if not (abs(y_rd[w]) < RAIL_ABSURD):
+            return True
+    return False
 
 
 @inline_kernel
@@ -697,7 +718,7 @@ def simulate(
     reason = ""
     if status == "unstable":
         reason = (f"non-finite or absurd vehicle state (|non-lateral DOF| > {_BLOWUP:g}, wheelset speed > "
-                  f"50 m/s or wheel-rail offset > 1 m) after "
+                  f"50 m/s, wheel-rail offset > 1 m or rail deflection > {RAIL_ABSURD:g} m) after "
                   f"{int(scal[R_STEP_BAD])} steps at dt={h:.3g} s")
     if has_struct and status == "ok":
         from models.indices import structure_indices

@@ -150,11 +150,13 @@ class WheelRailParams(Validated):
                                       "constant: hertz_g, creep_f11, creep_f22 everywhere, no spin",
                                       source="[R4] Kalker's C11..C33 table, [R16] Hertz, "
                                              "docs/contact-geometry.md")
-    creep_law: str = quantity("she", "", doc="tangential contact law: she (Kalker linear with "
-                              "spin, Shen-Hedrick-Elkins saturation) | default (FASTSIM tabulated) "
-                              "| fastsim (the reference, slow) | polach; not she needs "
-                              "contact_mechanics=hertz",
-                              source="[R5] SHE, [R33] FASTSIM, [R18] Polach; docs/creep.md")
+    creep_law: str = quantity("default", "", doc="tangential contact law: default (FASTSIM "
+                              "tabulated) | she (Kalker linear with spin, Shen-Hedrick-Elkins "
+                              "saturation; the law before issue 16) | fastsim (the reference, "
+                              "slow) | polach; contact_mechanics=constant needs she",
+                              source="[R33] FASTSIM tabulated; evidence: within 2.5 % of CONTACT's "
+                                     "exact half-space case and 0.5 % of FASTSIM (docs/creep.md), "
+                                     "where SHE is 12 % off and saturates pure spin at mu N")
     young_modulus: float = quantity(2.1e11, "Pa", 1e10, 1e12, doc="wheel and rail steel E",
                                     source="assumed: steel handbook value (no handbook read)")
     poisson_ratio: float = quantity(0.28, "1", 0.0, 0.5, hi_open=True,
@@ -189,4 +191,4 @@ class WheelRailParams(Validated):
             self.fail("creep_law", self.creep_law, f"valid laws are {', '.join(CREEP_LAWS)}")
         if self.creep_law != "she" and self.contact_mechanics != "hertz":
             self.fail("creep_law", self.creep_law, "needs contact_mechanics=hertz (the contact "
-                      "semi-axes); contact_mechanics=constant has only the linear coefficients")
+                      "semi-axes); with contact_mechanics=constant set creep_law=she")

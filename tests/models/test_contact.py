@@ -2,18 +2,35 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from models.contact import C_RS, NO_CREEP_TABLE, RAIL_TOL, contact_arrays, static_contact, wheel_forces
+from models.contact import (
+    C_RS,
+    N_WSTATE,
+    RAIL_STEP_MAX,
+    RAIL_TOL,
+    W_CG,
+    W_FN,
+    W_FY,
+    W_SG,
+    W_Y,
+    contact_arrays,
+    creep_table,
+    rail_solve,
+    roll_cell,
+    static_contact,
+    wheel_forces,
+)
 from models.contact_geometry import contact_table, contact_table_2d, rail_profile, wheel_profile
 from models.params import ParameterError
 from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
-PC = WheelRailParams(contact_mechanics="constant")  # no spin creep
+PC = WheelRailParams(contact_mechanics="constant", creep_law="she")  # no spin creep
 LOAD = 56.4e3  # static wheel load of a 46 t car [N]
 
 
@@ -30,7 +47,7 @@ def _wf(cp, p, s, e_w, z_l, edot, zdot, v_eta, psidot, y_old, inv_dt, inv_v, ome
     om = 1.0 / cp[C_RS] if omega is None else omega
     lat, vert, fx, mz, fn, y, r, xi, dz = wheel_forces(
         cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, 1.0 / tab.da, s, e_w, alpha, z_l, edot, zdot,
-        v_eta, psidot, om, y_old, inv_dt, inv_v, NO_CREEP_TABLE)
+        v_eta, psidot, om, y_old, inv_dt, inv_v, creep_table(p))
     return lat, vert, fx, fn, y, r, xi, dz
 
 
@@ -82,7 +99,7 @@ def test_static_overlap_matches_hertz_constant():
     _, dz0, _, _ = static_contact(P, 56e3)
     assert dz0 == pytest.approx(72e-6, rel=0.03)  # docs/references.md §3: 72 um under 56 kN
     # the constant law: G = hertz_g, ~76 um (DESIGN §8)
-    _, dz0, _, _ = static_contact(WheelRailParams(contact_mechanics="constant"), 56e3)
+    _, dz0, _, _ = static_contact(WheelRailParams(contact_mechanics="constant", creep_law="she"), 56e3)
     assert dz0 == pytest.approx(76e-6, rel=0.03)
 
 
@@ -301,3 +318,49 @@ def test_bad_parameters_fail_with_one_line():
         WheelRailParams(mu=2.0)
     with pytest.raises(ParameterError, match="tread"):
         WheelRailParams(tread="worn")
+
+
+@pytest.mark.parametrize("law", ["default", "she"])
+def test_rail_solve_stays_physical_from_a_poor_guess(law):
+    """Flange contact: started up to 5 mm off, the rail solve ends with millimetres of rail
+    deflection. Before the step cap a flat secant across the root -> face jump could land on
+    a spurious root 0.3 m off (a contact beyond the wheel's faces, meganewtons of normal
+    force), which a run then reported as a derailment. (From such guesses, in the fold of the
+    jump, it may need more than RAIL_MAXIT steps to reach RAIL_TOL; a run's guesses are
+    micrometres off.)"""
+    p = dataclasses.replace(P, creep_law=law)
+    tab = contact_table_2d(p)
+    y0, dz0, zeta0, rs = static_contact(p, LOAD)
+    cp = contact_arrays(p, dz0, zeta0, y0, rs)
+    ct = creep_table(p)
+    ia, ib, fa = roll_cell(tab.a0, 1.0 / tab.da, tab.data.shape[0], 0.0)
+    n_flange = 0
+    for e_w in np.linspace(0.006, 0.011, 11):  # tread -> root -> flange face
+        for z_o in (0.0, 2e-4):
+            args = (cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, e_w, z_o, 0.0,
+                    0.0, 0.0, 0.0, 1.0 / rs, y0)
+            st = np.zeros(N_WSTATE)
+            rail_solve(*args, y0, 0.0, 1.0 / 70.0, st, ct)
+            n_flange += st[W_SG] > 0.5
+            for off in (-0.005, -0.002, 0.002, 0.005):
+                st = np.zeros(N_WSTATE)
+                y = rail_solve(*args, y0 + off, 0.0, 1.0 / 70.0, st, ct)
+                push = st[W_FN] * st[W_SG] - st[W_FY] * st[W_CG]
+                where = f"e_w={e_w:.4f} z_o={z_o} guess {off:+.3f}: y={y:.3e}, N={st[W_FN]:.3g}"
+                assert abs(y) < 0.01 and st[W_FN] < 2e6 and math.isfinite(push), where
+    assert n_flange >= 4  # the sweep reaches the flange face
+
+
+def test_rail_solve_steps_are_capped():
+    p = P
+    tab = contact_table_2d(p)
+    y0, dz0, zeta0, rs = static_contact(p, LOAD)
+    cp = contact_arrays(p, dz0, zeta0, y0, rs)
+    ia, ib, fa = roll_cell(tab.a0, 1.0 / tab.da, tab.data.shape[0], 0.0)
+    st = np.zeros(N_WSTATE)
+    # wheel deep in the flange (outward offset 12 mm) from the static guess: the first
+    # Newton step would be centimetres; the cap takes it in RAIL_STEP_MAX strides
+    rail_solve(cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, 0.012, 0.0, 0.0,
+               0.0, 0.0, 0.0, 1.0 / rs, y0, y0, 0.0, 1.0 / 70.0, st, creep_table(p))
+    assert abs(st[W_Y]) < 0.03 and st[W_FN] < 1e6  # physical: mm of deflection, < 1 MN
+    assert RAIL_STEP_MAX <= 5e-3

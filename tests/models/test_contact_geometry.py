@@ -37,7 +37,7 @@ from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
 LEGACY = WheelRailParams(rail_section="arc", rail_inclination=0.0, wheel_outer_edge=1.0,
-                         contact_mechanics="constant")
+                         contact_mechanics="constant", creep_law="she")
 ARC = WheelRailParams(rail_section="arc")  # arc rail, inclined, finite wheel, Hertz
 LOAD = 56.4e3  # static wheel load of a 46 t car [N]
 E_STAR = P.young_modulus / (2.0 * (1.0 - P.poisson_ratio**2))

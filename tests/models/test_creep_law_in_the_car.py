@@ -61,7 +61,7 @@ def test_the_table_carries_the_contact_semi_axes():
     e0 = int(np.argmin(np.abs(np.arange(d.shape[1]) * p.table_step + contact_table_2d(p).e0)))
     a, b = a1[i0, e0] * LOAD ** (1 / 3), b1[i0, e0] * LOAD ** (1 / 3)
     assert 3e-3 < a < 9e-3 and 3e-3 < b < 9e-3
-    const = contact_table_2d(WheelRailParams(contact_mechanics="constant")).data
+    const = contact_table_2d(WheelRailParams(contact_mechanics="constant", creep_law="she")).data
     assert np.all(const[..., T_A1] == 0.0)
 
 

@@ -135,26 +135,26 @@ def test_maxwell_default_removes_the_dashpots_from_c():
 # instead, at a tolerance its round-off growth justifies (measured by the next test), and a
 # derailment far above the limit by its outcome and time.
 #
-# Measured on AMD EPYC (znver3), numba 0.68.1: the lock run is bit-identical for the Numba
-# targets generic, sandybridge and znver3 and for OpenBLAS Prescott/Haswell kernels; glibc's
-# non-FMA maths variants (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA) move its histories by
-# 2e-8 of their scale, speed x (1 +- 1e-12) by 1e-8. LOCK_RTOL = 1e-5 is 500x that, and far
-# below what any model change moves (>= 1e-3). Regenerate: ``python tests/models/test_dampers.py``.
-LOCK_RTOL = 1e-5
+# Measured on AMD EPYC (znver3), numba 0.68.1, with the `default` creep law (issue 16): glibc's
+# non-FMA maths variants (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-AVX512F) move the
+# lock run's histories by 6e-7 of their scale; speed x (1 +- 1e-12) moves them by up to 9e-7
+# (5e-6 with the non-FMA maths); the scalars move by < 3e-9. (With the SHE law all of these were
+# ~1e-8: the table law's secant rail solve changes its iteration count under round-off.)
+# LOCK_RTOL = 1e-4 is 20x the largest of those, and below what a model change moves (>= 1e-3).
+# Regenerate: ``python tests/models/test_dampers.py``.
+LOCK_RTOL = 1e-4
 LOCK_SAMPLES = (100, 200, 300, 400, 500, 600, 700)  # history rows (every 0.01 s)
-LOCK = {  # A, 260 km/h, stiff structure, 2 Hz tapered sine at 4.0 m/s^2 (limit 6.25): safe
+LOCK = {  # A, 260 km/h, stiff structure, 2 Hz tapered sine at 4.0 m/s^2 (limit 6.375): safe
     "n_steps": 15000,
-    "max_lateral": 0.008552840245232925,
-    "max_lift": 0.00017604540349721763,
-    "psa": 4.205988388457721,
-    "body_y": (0.00812317137454606, 0.013417573349601789, 0.00947640780604376,
-               0.009506752897345429, 0.004343270642685544, 0.0011016005725361226,
-               0.00022892254007055314),
-    "body_roll": (0.0009514225117581687, 0.006765639188952549, 0.0030211546663869975,
-                  0.00463044800539117, 0.0013238874369739674, 0.0015314664541365808,
-                  -0.0007243734118107579),
+    "max_lateral": 0.008519627551580627,
+    "max_lift": 0.00017652696997560627,
+    "psa": 4.201281420878151,
+    "body_y": (0.008279610754962106, 0.016446914080875345, 0.010074368098412972, 0.010569338561599499,
+              0.0033078849278975492, 0.00031639019233089166, 5.3272350241393126e-05),
+    "body_roll": (0.001001164921020589, 0.007575137057070887, 0.003471197728492059, 0.004537174879591321,
+                 0.0011807250744597742, 0.000990650266528885, -0.00045498183271355775),
 }
-DERAIL_LOCK = (8.0, 2.35, 0.05)  # 2 Hz at 8 m/s^2 (1.3 x the limit): derails at 2.35 +- 0.05 s
+DERAIL_LOCK = (8.0, 2.62, 0.05)  # 2 Hz at 8 m/s^2 (1.25 x the limit): derails at 2.62 +- 0.05 s
 
 
 def _lock_run(amplitude: float = 4.0, speed_factor: float = 1.0, freq: float = 2.0):
@@ -180,8 +180,9 @@ def _assert_fingerprint(got: dict, want: dict, rtol: float) -> None:
 
 
 def test_regression_default_path_safe_run():
-    """Regression lock (not validation) of the default physics since issue 9 (axle spin balance,
-    spin creep, rolled tables, Maxwell dampers, sec_lat_k 2 MN/m). If the default physics changes
+    """Regression lock (not validation) of the default physics since issue 16 (the `default`
+    creep law on issue 9's axle spin balance, spin creep, rolled tables, Maxwell dampers,
+    sec_lat_k 2 MN/m). If the default physics changes
     on purpose, update it together with the locks of test_regression_vehicle_limits.py."""
     r = _lock_run()
     assert r.status == "ok" and not r.derailed
@@ -190,10 +191,11 @@ def test_regression_default_path_safe_run():
 
 def test_the_lock_run_is_not_chaotic():
     # what justifies LOCK_RTOL: a 1e-12 change of the speed (a round-off-sized input error) moves
-    # the lock run's fingerprint by < 1e-7, so round-off of any CPU stays far inside 1e-5
+    # the lock run's fingerprint by < 1e-6 (5e-6 with non-FMA maths), so round-off of any CPU
+    # stays well inside 1e-4
     base = _fingerprint(_lock_run())
     for f in (1.0 + 1e-12, 1.0 - 1e-12):
-        _assert_fingerprint(_fingerprint(_lock_run(speed_factor=f)), base, 1e-7)
+        _assert_fingerprint(_fingerprint(_lock_run(speed_factor=f)), base, 2e-5)
 
 
 def test_regression_default_path_derails_far_above_the_limit():

@@ -8,21 +8,19 @@ limit search bisects to 1/8 of the ladder step: 0.125 m/s^2 (sine), 0.25 mrad (k
 runs the stored ``last_safe`` (must stay on the rails) and the stored ``limit`` (must derail), so
 a shift of one bisection step trips it.
 
-Issue 9 (axle spin balance, spin creep, rolled contact tables, Maxwell dampers, sec_lat_k 2 MN/m)
-moved every stored limit; the values below are the record rewritten by the workflow after it.
-Three stored limits sit where the outcome is chaotic: a relative change of the speed of 1e-12
-flips the 1 Hz sine at 4.25 m/s^2, the 2 Hz sine at 6.125-6.25 m/s^2 and the 360 km/h kink at
-14.5 mrad between safe and derailing (and the 10 mm-fillet case at 4.25-4.375). A lock there
-would test the rounding, not the model, so those lock the nearest amplitudes whose outcome is
-robust to round-off.
+Issue 16 (the `default` creep law, FASTSIM tabulated, and the rail-solve step cap) moved the
+stored limits; the values below are the record rewritten by the workflow after it. Where a
+stored limit or its last safe step is round-off sensitive, the lock takes the nearest
+amplitudes whose outcome is robust.
 
-Portability (issue 20): every amplitude below gave the same outcome in 18 runs: speed x (1 + e)
-for e = 0, +-1e-10, +-3e-10, +-1e-9, +-3e-9, each with glibc's default maths and with its non-FMA
-code paths (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA``), on AMD EPYC (znver3); the Numba CPU
-target (generic, sandybridge, znver3) changes nothing bit for bit. That check moved one lock:
-the 2 Hz "derails" amplitude 6.5 m/s^2 stayed on the rails in 2 of the 9 non-FMA runs, so it is
-7.0 m/s^2 now (18 of 18 derail). CI reruns this file with the generic target and the non-FMA
-maths (.ci/run). The ensemble members of issue 9 item 5 are the real answer to that sensitivity.
+Portability (issues 20 and 16): every amplitude below gave the same outcome in 18 runs: speed x
+(1 + e) for e = 0, +-1e-10, +-3e-10, +-1e-9, +-3e-9, each with glibc's default maths and with its
+non-FMA code paths (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-AVX512F``), on AMD EPYC
+(znver3). The same check ruled out, with the default law: the 1 Hz last safe step 4.125 m/s^2
+(derails in 1 of 9 and 2 of 9 runs; also with the 10 mm fillet), the 360 km/h kink at 15.0 mrad
+(derails in 4 of 9) and 15.5 mrad (8 of 9). CI reruns this file with the generic target and the
+non-FMA maths (.ci/run). The ensemble members of issue 9 item 5 are the real answer to that
+sensitivity.
 Settings as in the workflow (the ``sine_run`` and ``kink_run`` fixtures of
 tests/models/conftest.py).
 
@@ -43,9 +41,8 @@ from models.wheel_rail import WheelRailParams
     ("freq", "safe", "derails"),
     [
         (0.5, 2.125, 2.25),  # docs/validation-vehicle.json studies.sine, A, 0.5 Hz
-        (1.0, 4.125, 4.5),  # ... 1.0 Hz: stored 4.25 (round-off sensitive, see above)
-        (2.0, 5.75, 7.0),  # ... 2.0 Hz: stored 6.25 (last safe 6.125, both round-off sensitive;
-        # 6.5 is too: it stays on the rails in 2 of 9 runs with the non-FMA maths, see above)
+        (1.0, 4.0, 4.5),  # ... 1.0 Hz: stored 4.25, last safe 4.125 (round-off sensitive)
+        (2.0, 6.0, 7.0),  # ... 2.0 Hz: stored 6.375, last safe 6.25
     ],
 )
 def test_regression_sine_limit_of_vehicle_a(freq, safe, derails, sine_run):
@@ -59,9 +56,9 @@ def test_regression_sine_limit_of_vehicle_a(freq, safe, derails, sine_run):
 @pytest.mark.parametrize(
     ("speed_kmh", "safe", "derails"),
     [
-        (360.0, 14.25, 14.75),  # docs/validation-vehicle.json studies.kink, A, 360 km/h: stored
-        # 14.75 (last safe 14.5 is round-off sensitive)
-        (260.0, 21.25, 21.5),  # ... 260 km/h
+        (360.0, 14.25, 16.0),  # docs/validation-vehicle.json studies.kink, A, 360 km/h: stored
+        # 14.5 (non-monotone line; 15.0 and 15.5 are round-off sensitive)
+        (260.0, 22.75, 23.0),  # ... 260 km/h
     ],
 )
 def test_regression_kink_limit_of_vehicle_a(speed_kmh, safe, derails, kink_run):
@@ -71,11 +68,10 @@ def test_regression_kink_limit_of_vehicle_a(speed_kmh, safe, derails, kink_run):
 
 def test_regression_sine_limit_with_a_10mm_flange_root(sine_run):
     """A 10 mm throat fillet (vs 15 mm) once halved every limit (1 Hz: 4.0 -> 1.9 m/s^2) through
-    a diverging rail solve. Issue 9: 1 Hz limit 4.25 m/s^2 (15 mm: 4.25), round-off sensitive at
-    4.25-4.375, so locked at 4.125 (safe) and 4.5 (derails). Note (issue 20): on today's default
-    jis60 rail these two runs give the same derailment times as the 15 mm fillet to the step in
-    all 18 runs of the portability check, so the throat is not reached before derailment here; the
-    lock still guards the rail solve against the old divergence."""
+    a diverging rail solve. Issue 16: 1 Hz limit as with 15 mm, last safe 4.125 round-off
+    sensitive, so locked at 4.0 (safe) and 4.5 (derails). On the default jis60 rail the throat
+    is not reached before derailment here (issue 20: the same derailment times as the 15 mm
+    fillet); the lock still guards the rail solve against the old divergence."""
     wr10 = dataclasses.replace(WheelRailParams(), flange_root_radius=0.010)
-    assert not sine_run(1.0, 4.125, wr10).derailed
+    assert not sine_run(1.0, 4.0, wr10).derailed
     assert sine_run(1.0, 4.5, wr10).derailed

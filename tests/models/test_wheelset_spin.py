@@ -17,7 +17,6 @@ from models.contact import (
     C_MU,
     C_R0,
     N_WSTATE,
-    NO_CREEP_TABLE,
     W_CG,
     W_FN,
     W_FY,
@@ -27,6 +26,7 @@ from models.contact import (
     W_XIX0,
     contact_arrays,
     creep_forces,
+    creep_table,
     rail_solve,
     roll_cell,
     spin_balance,
@@ -41,6 +41,7 @@ from models.vehicle import VehicleParams
 from models.wheel_rail import WheelRailParams
 
 P = WheelRailParams()
+CT = creep_table(P)  # the default law's table (every other law ignores it)
 LOAD = 56.4e3  # static wheel load of a 46 t car [N]
 V = 260.0 * KMH_TO_M_S
 
@@ -64,7 +65,7 @@ def _wheelset(u: float, p: WheelRailParams = P, psidot: float = 0.0, v_lat: floa
         def solve(z_o, s=s, e_w=e_w, st=st):
             rail_solve(cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, s, e_w, z_o,
                        0.0, 0.0, s * v_lat, psidot, 1.0 / rs, y0, y0, 1e4, 1.0 / V, st,
-                       NO_CREEP_TABLE)
+                       CT)
             return st[W_FN] * st[W_CG] + st[W_FY] * st[W_SG]  # upward force on the wheel
 
         for _ in range(60):
@@ -80,10 +81,10 @@ def _wheelset(u: float, p: WheelRailParams = P, psidot: float = 0.0, v_lat: floa
 
 def test_free_rolling_centred_wheelset_has_no_longitudinal_creep():
     left, right, cp, rs = _wheelset(0.0)
-    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)
+    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], CT)
     assert om == pytest.approx(1.0 / left[W_R], rel=1e-9)  # rolls at its own radius
     for st in (left, right):
-        tx, ty, mz, _ = creep_forces(st, om, cp[C_MU], NO_CREEP_TABLE)
+        tx, ty, mz, _ = creep_forces(st, om, cp[C_MU], CT)
         assert abs(tx) < 1.0  # [N]
     # a whole car on straight track at rest relative to the rails: no creep forces at all
     r = simulate(VehicleParams(), P, None, np.zeros(201), 0.01, V, histories=True)
@@ -94,9 +95,9 @@ def test_free_rolling_centred_wheelset_has_no_longitudinal_creep():
 def test_the_two_wheels_longitudinal_forces_balance_about_the_axle(u):
     """Tread (3 mm) and flange contact (8.5, 10 mm): r_l T_l + r_r T_r = 0 to the solver tolerance."""
     left, right, cp, rs = _wheelset(u)
-    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)
-    txl = creep_forces(left, om, cp[C_MU], NO_CREEP_TABLE)[0]
-    txr = creep_forces(right, om, cp[C_MU], NO_CREEP_TABLE)[0]
+    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], CT)
+    txl = creep_forces(left, om, cp[C_MU], CT)[0]
+    txr = creep_forces(right, om, cp[C_MU], CT)[0]
     torque = left[W_R] * txl + right[W_R] * txr
     assert abs(torque) < 1e-3 * max(abs(txl), 1.0) * left[W_R] + 1.0
     # opposite: the larger wheel is pushed forward (its contact point slips backward), the
@@ -114,8 +115,8 @@ def test_the_two_wheels_longitudinal_forces_balance_about_the_axle(u):
         # flange contact: how dr/r splits depends on which wheel saturates (on the 65 deg face
         # the spin creep takes most of mu N); the balance holds regardless, where the fixed
         # spin 1/r_s of the pre-issue-9 law leaves a net torque of the order of the forces
-        t_fixed = (left[W_R] * creep_forces(left, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)[0]
-                   + right[W_R] * creep_forces(right, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)[0])
+        t_fixed = (left[W_R] * creep_forces(left, 1.0 / rs, cp[C_MU], CT)[0]
+                   + right[W_R] * creep_forces(right, 1.0 / rs, cp[C_MU], CT)[0])
         assert abs(t_fixed) > 100.0 * abs(torque)
         assert xl < 0.0 < xr
 
@@ -125,18 +126,18 @@ def test_spin_balance_handles_lift_and_saturation():
     # right wheel lifted: the left one rolls without longitudinal slip
     lifted = right.copy()
     lifted[W_FN] = 0.0
-    om = spin_balance(left, lifted, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)
+    om = spin_balance(left, lifted, 1.0 / rs, cp[C_MU], CT)
     assert om == pytest.approx(left[W_XIX0] / left[W_R], rel=1e-12)
     # both lifted: the spin is kept
     l2 = left.copy()
     l2[W_FN] = 0.0
-    assert spin_balance(l2, lifted, 2.5, cp[C_MU], NO_CREEP_TABLE) == 2.5
+    assert spin_balance(l2, lifted, 2.5, cp[C_MU], CT) == 2.5
     # deep saturation (mu tiny): still balanced, never outside the two wheels' own spins
-    om = spin_balance(left, right, 1.0 / rs, 0.01, NO_CREEP_TABLE)
+    om = spin_balance(left, right, 1.0 / rs, 0.01, CT)
     lo, hi = sorted([left[W_XIX0] / left[W_R], right[W_XIX0] / right[W_R]])
     assert lo <= om <= hi
-    t = (left[W_R] * creep_forces(left, om, 0.01, NO_CREEP_TABLE)[0]
-         + right[W_R] * creep_forces(right, om, 0.01, NO_CREEP_TABLE)[0])
+    t = (left[W_R] * creep_forces(left, om, 0.01, CT)[0]
+         + right[W_R] * creep_forces(right, om, 0.01, CT)[0])
     assert abs(t) < 1.0
 
 
@@ -145,16 +146,16 @@ def test_spin_creep_pushes_a_tread_wheel_toward_its_flange():
     -sin(gamma_w) r0/r; T_y = -f22 xi_y - f23 phi then pushes it outward (toward its flange),
     sign and size as the linear theory (f23 phi)."""
     left, right, cp, rs = _wheelset(0.0)
-    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], NO_CREEP_TABLE)
-    spin_update(left, om, cp[C_MU], NO_CREEP_TABLE)
-    tx, ty, mz, _ = creep_forces(left, om, cp[C_MU], NO_CREEP_TABLE)
+    om = spin_balance(left, right, 1.0 / rs, cp[C_MU], CT)
+    spin_update(left, om, cp[C_MU], CT)
+    tx, ty, mz, _ = creep_forces(left, om, cp[C_MU], CT)
     assert ty > 0.0  # outward
     assert P.contact_mechanics == "hertz"
     # the constant (pre-issue-9) mechanics has no spin term: no lateral force at rest
-    pc = WheelRailParams(contact_mechanics="constant")
+    pc = WheelRailParams(contact_mechanics="constant", creep_law="she")
     l2, r2, cp2, rs2 = _wheelset(0.0, pc)
-    om2 = spin_balance(l2, r2, 1.0 / rs2, cp2[C_MU], NO_CREEP_TABLE)
-    assert abs(creep_forces(l2, om2, cp2[C_MU], NO_CREEP_TABLE)[1]) < 1.0
+    om2 = spin_balance(l2, r2, 1.0 / rs2, cp2[C_MU], CT)
+    assert abs(creep_forces(l2, om2, cp2[C_MU], CT)[1]) < 1.0
 
 
 def test_car_runs_keep_every_axle_balanced_through_flange_contact():
