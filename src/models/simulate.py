@@ -53,7 +53,7 @@ from models.contact import (
     W_Y,
     contact_arrays,
     creep_table,
-    rail_solve_pair,
+    rail_solve,
     roll_cell,
     spin_balance,
     static_contact,
@@ -235,27 +235,24 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
         # redo the rail solves while the spin still moves (rarely more than once)
         om = 2.0 * omg[i] - omg[4 + i]
         for it in range(SPIN_OUTER):
-            wl = 2 * i
-            wr = wl + 1
-            ia_l, ib_l, fa_l = roll_cell(ta0, tinv_da, n_roll, phi)
-            ia_r, ib_r, fa_r = roll_cell(ta0, tinv_da, n_roll, -phi)
-            e_wl = u + r0 * sph + b0 * (cph - 1.0)
-            e_wr = -(u + r0 * sph) + b0 * (cph - 1.0)
-            ed_wl = udot + r0 * cph * phid - b0 * sph * phid
-            ed_wr = -(udot + r0 * cph * phid) - b0 * sph * phid
-            z_ol = q[b + 1] + b0 * sph + r0 * (1.0 - cph)
-            z_or = q[b + 1] - b0 * sph + r0 * (1.0 - cph)
-            zd_ll = v[b + 1] + (b0 + xi_w[wl]) * phid
-            zd_lr = v[b + 1] + (-(b0 + xi_w[wr])) * phid
-            v_eta = v[b] + r0 * phid - v_rail - speed * psi
-            gl = 2.0 * y_rd[wl] - y_rp[wl] if it == 0 else wst[wl, W_Y]
-            gr = 2.0 * y_rd[wr] - y_rp[wr] if it == 0 else wst[wr, W_Y]
-            rail_solve_pair(cp, tab, te0, tinv_de, cph, sph, psid, om, inv_dt, inv_v,
-                            (ia_l, ib_l, fa_l, e_wl, z_ol, ed_wl, zd_ll, v_eta, y_rd[wl], gl),
-                            (ia_r, ib_r, fa_r, e_wr, z_or, ed_wr, zd_lr, -v_eta, y_rd[wr], gr),
-                            wst[wl], wst[wr], ctab)
+            for side in range(2):
+                w = 2 * i + side
+                sgn = 1.0 - 2.0 * side
+                alpha = sgn * phi
+                ia, ib, fa = roll_cell(ta0, tinv_da, n_roll, alpha)
+                e_w = sgn * (u + r0 * sph) + b0 * (cph - 1.0)
+                ed_w = sgn * (udot + r0 * cph * phid) - b0 * sph * phid
+                z_o = q[b + 1] + sgn * b0 * sph + r0 * (1.0 - cph)
+                yc = sgn * (b0 + xi_w[w])
+                zd_l = v[b + 1] + yc * phid
+                v_eta = sgn * (v[b] + r0 * phid - v_rail - speed * psi)
+                y_old = y_rd[w]
+                guess = 2.0 * y_old - y_rp[w] if it == 0 else wst[w, W_Y]
+                rail_solve(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o,
+                           ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w],
+                           ctab)
             om = spin_balance(wst[2 * i], wst[2 * i + 1], om, mu, ctab)
-            if wst[wl, W_FN] <= 0.0 and wst[wr, W_FN] <= 0.0:
+            if wst[2 * i, W_FN] <= 0.0 and wst[2 * i + 1, W_FN] <= 0.0:
                 # airborne axle: no torque, so it keeps the last step's spin (spin_balance
                 # returns the guess, an extrapolation that would drift on at the last slope)
                 om = omg[i]
