@@ -83,9 +83,10 @@ DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [
 SPEED_MAX = 200.0  # fastest running speed the model accepts [m/s] (720 km/h)
 DT_MAX = 0.002  # largest integrator step [s]: beyond ~2 ms the Hertz contact (~175 Hz) is unstable
 _BLOWUP = 10.0  # |DOF| beyond which a run is declared unstable [m or rad]
-# |rail head deflection| beyond which a run is declared unstable [m]: a 200 kN flange force on
-# the 3e7 N/m rail-tilt spring deflects it 7 mm
-RAIL_ABSURD = 0.03
+# |rail head deflection| beyond which a run is declared unstable [m]: a spurious rail-solve root
+# (seen at 0.3 m) and not a state of the track. 0.25 m is 7.5 MN on the 3e7 N/m rail-tilt
+# spring; a bound of 3 cm (0.9 MN) also caught real flange impacts of kinks at 420 km/h
+RAIL_ABSURD = 0.25
 LATERAL_DOFS = (BODY, *BOGIE, *WHEELSET)  # the y DOF of every body (initial_lateral_offset)
 
 # history channels

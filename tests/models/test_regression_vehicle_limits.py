@@ -57,7 +57,7 @@ def test_regression_sine_limit_of_vehicle_a(freq, safe, derails, sine_run):
     ("speed_kmh", "safe", "derails"),
     [
         (360.0, 14.25, 16.0),  # docs/validation-vehicle.json studies.kink, A, 360 km/h: stored
-        # 14.5 (non-monotone line; 15.0 and 15.5 are round-off sensitive)
+        # 14.5 (15.0 and 15.5 derail in only some of the perturbed runs)
         (260.0, 22.75, 23.0),  # ... 260 km/h
     ],
 )

@@ -120,3 +120,13 @@ def test_bad_arguments_raise_one_line():
         simulate(VEH, WR, STIFF, np.zeros(5), 0.0, 10.0)
     with pytest.raises(ValueError, match="ground_acc"):
         simulate(VEH, WR, STIFF, np.array([0.0, np.nan]), 0.01, 10.0)
+
+
+@pytest.mark.parametrize("theta_mrad", [25.0, 40.0])
+def test_a_violent_flange_impact_is_a_derailment_not_a_blow_up(theta_mrad, kink_run):
+    """A kink far above the limit at 420 km/h slams the flange into the rail; the run must end
+    as a derailment. (A first rail-deflection bound of 3 cm for 'absurd' states flagged these
+    real impacts as unstable; the bound is 0.25 m, below the spurious root of 0.3 m it guards.)"""
+    r = kink_run(theta_mrad, 420.0)
+    assert r.status == "ok", r.reason
+    assert r.derailed and r.max_lateral >= 0.07
