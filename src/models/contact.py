@@ -196,11 +196,11 @@ SPIN_OUTER = 3  # rail solves repeated with the new spin while it moves T_y by m
 SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force
 
 # Per-wheel contact state (filled by rail_solve, read by creep_forces and spin_balance)
-# (W_CTX, W_CTY, W_CMZ: the law's forces at the spin W_COM of the last rail-solve evaluation,
+# (W_CTX, W_FY, W_CMZ: the law's forces at the spin W_COM of the last rail-solve evaluation,
 # which spin_balance's first iterate reuses; W_COM is NaN when there are none)
 (W_FN, W_F11, W_F22, W_F23, W_F33, W_XIX0, W_XIY, W_SGW, W_SPIN0, W_R, W_SG, W_CG, W_XI,
- W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CTY, W_CMZ, W_COM) = range(26)
-N_WSTATE = 26
+ W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CMZ, W_COM) = range(25)
+N_WSTATE = 25
 
 
 @inline_kernel
@@ -295,7 +295,7 @@ def creep_forces(st, omega, mu, ctab):
     if law != LAW_SHE:
         f22 = st[W_F22]
         if omega == st[W_COM]:  # the rail solve's last evaluation: the same inputs, bit for bit
-            tx, ty, mz = st[W_CTX], st[W_CTY], st[W_CMZ]
+            tx, ty, mz = st[W_CTX], st[W_FY], st[W_CMZ]
         else:
             tx, ty, mz = law_forces(law, fn, st[W_A], st[W_B], f11, f22, f23, st[W_F33], xix,
                                     xiy, phi, mu, ctab)
@@ -353,7 +353,8 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
     motions that matter). The torque rises with the spin and each wheel's ``T_x`` changes sign where its own
     ``xi_x = 0``, so the root lies between those two spins: Newton from ``omega``, safeguarded
     by bisection in that bracket. One loaded wheel rolls without longitudinal slip; with both
-    wheels lifted the spin is kept.
+    wheels lifted ``omega`` is returned as given (a caller that passes an extrapolated guess
+    keeps its last spin instead, as :func:`models.simulate._forces` does: no torque acts).
 
     The creep forces at the returned spin are left in ``st_l``/``st_r`` (``W_TX``, ``W_TY``,
     ``W_MZ``, as :func:`spin_update`); the returned spin is the last one evaluated, so the
@@ -503,7 +504,6 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
         tx, fy, mz = law_forces(law, fn, a, b, f11, f22, f23, f33, xix0 - r * omega, xiy, phi,
                                 cp[C_MU], ctab)
         st[W_CTX] = tx
-        st[W_CTY] = fy
         st[W_CMZ] = mz
         st[W_COM] = omega
     st[W_FY] = fy
