@@ -65,3 +65,19 @@ def _lsim_reference(params, ag: np.ndarray, dt: float):
 def lsim_reference():
     """``(params, ag, dt) -> (u, v, a_abs)``: the linear SDOF response by scipy's lsim."""
     return _lsim_reference
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_cost_record(tmp_path_factory):
+    """Point the per-machine cost record of ``railsweep run`` (:mod:`sweep.cost`) at a
+    session folder, so that the tests' runs never rewrite the user's own record (subprocesses
+    inherit it)."""
+    import os
+
+    old = os.environ.get("RAILSWEEP_COST_FILE")
+    os.environ["RAILSWEEP_COST_FILE"] = str(tmp_path_factory.mktemp("cost") / "cost.json")
+    yield
+    if old is None:
+        os.environ.pop("RAILSWEEP_COST_FILE", None)
+    else:
+        os.environ["RAILSWEEP_COST_FILE"] = old

@@ -10,9 +10,10 @@ previous figures, with their date and machine) and rendered to ``docs/performanc
 * ``benchmarks``: ``pytest benchmarks/test_bench_simulate.py benchmarks/test_bench_sweep.py
   --benchmark-enable`` (pytest-benchmark; the minimum over rounds, as the benchmarks report);
 * ``quick``: the README's main job, ``railsweep run`` of the quick preset on a LocalCluster, in
-  a fresh folder (Numba cache warm), wall time and cases; and the per-study cost per simulated
-  second that ``railsweep plan`` uses, measured from the stores' ``wall_time`` against the plan's
-  estimate (``sweep.plan.COST_PER_SIM_SECOND`` cites this file);
+  a fresh folder (Numba cache warm), wall time and cases; the per-study cost per simulated
+  second measured from the stores' ``wall_time`` against the nominal layout cost
+  (``sweep.plan.COST_PER_SIM_SECOND``); and ``railsweep plan``'s prediction made before the run
+  (``sweep.cost``, from this machine's record of earlier runs) against the measured wall time;
 * ``tests``: the README's test command, ``pytest``, with its counts and wall time (JUnit XML).
 """
 
@@ -74,10 +75,14 @@ def run_benchmarks() -> dict:
 def run_quick() -> dict:
     import numpy as np
 
+    from sweep.backends.base import default_workers
+    from sweep.cost import estimate
     from sweep.engine.run import build
     from sweep.engine.store import open_result
     from sweep.schema import FAILED, OK, UNSTABLE
 
+    _, plan0, _ = build([])
+    est = estimate(plan0, default_workers())  # the plan's prediction, before the run
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "quick"
         t0 = time.perf_counter()
@@ -97,7 +102,9 @@ def run_quick() -> dict:
                              "plan_case_s": sp.case_seconds,
                              "cost_per_sim_second": COST_PER_SIM_SECOND[name] * ratio,
                              "cost_per_sim_second_before": COST_PER_SIM_SECOND[name]}
-    return {"wall_s": wall, "cases": plan.n_cases, "studies": studies}
+    return {"wall_s": wall, "cases": plan.n_cases, "studies": studies,
+            "plan": {"wall_s": est.wall_seconds, "core_s": est.core_seconds, "source": est.source,
+                     "studies": {k: v["core_s"] for k, v in est.studies.items()}}}
 
 
 def run_tests() -> dict:
@@ -112,6 +119,12 @@ def run_tests() -> dict:
         n = {k: int(suite.get(k, 0)) for k in ("tests", "failures", "errors", "skipped")}
     return {"wall_s": wall, "exit_code": r.returncode, **n,
             "passed": n["tests"] - n["failures"] - n["errors"] - n["skipped"]}
+
+
+def _num(v) -> str:
+    if not isinstance(v, float):
+        return str(v)
+    return f"{v:,.0f}" if abs(v) >= 100 else f"{v:.4g}"
 
 
 def render(data: dict) -> str:
@@ -148,6 +161,41 @@ def render(data: dict) -> str:
                        f"{s['plan_case_s']:.3f} | {s['cost_per_sim_second']:.4f} | "
                        f"{s['cost_per_sim_second_before']:.4f} |")
         out.append("")
+        if "plan" in q:
+            pl = q["plan"]
+            core = sum(s["cases_run"] * s["case_s_mean"] for s in q["studies"].values())
+            out.extend(["`railsweep plan` before the run (sweep.cost), against the run:", "",
+                        "| | plan | measured | plan / measured |", "|---|---|---|---|",
+                        f"| wall [s] | {pl['wall_s']:.0f} | {q['wall_s']:.0f} | "
+                        f"{pl['wall_s'] / q['wall_s']:.2f} |",
+                        f"| case time [core-s] | {pl['core_s']:.0f} | {core:.0f} | "
+                        f"{pl['core_s'] / core:.2f} |", "",
+                        f"The plan's figures: {pl['source']}.", ""])
+    if "profile" in data:
+        pr = data["profile"]
+        out.extend(["## Step profile (issue 17)", "", pr["how"], "",
+                    "| | " + " | ".join(c["name"] for c in pr["columns"]) + " |",
+                    "|---|" + "---|" * len(pr["columns"])])
+        for row in pr["rows"]:
+            out.append(f"| {row} | " + " | ".join(_num(c[row]) for c in pr["columns"]) + " |")
+        out.extend(["", pr["reading"], ""])
+    if "levers" in data:
+        lv = data["levers"]
+        out.extend(["## Levers (issue 17), each measured", "", lv["how"], "",
+                    "| lever | kernel ratio | limit ladders | verdict |", "|---|---|---|---|"])
+        for r in lv["rows"]:
+            out.append(f"| {r['lever']} | {r['ratio']} | {r['ladders']} | {r['verdict']} |")
+        out.extend(["", lv["reading"], ""])
+    if "paper" in data:
+        pa = data["paper"]
+        out.extend(["## Paper scale (`railsweep run preset=paper search=adaptive`)", "", pa["how"],
+                    "", "| study | cases simulated | case time [core-h] | wall [s] | plan: cases "
+                    "| plan: core-h |", "|---|---|---|---|---|---|"])
+        for r in pa["rows"]:
+            out.append(f"| {r['study']} | {r['cases']:,} | {r['core_h']:.3f} | "
+                       f"{r['wall_s'] if r['wall_s'] is not None else '-'} | "
+                       f"{r['plan_cases']:,.0f} | {r['plan_core_h']:.3f} |")
+        out.extend(["", pa["reading"], ""])
     if "benchmarks" in data:
         b = data["benchmarks"]
         head("Benchmarks (pytest-benchmark, minimum over rounds)", b)

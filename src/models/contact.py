@@ -185,12 +185,16 @@ def table_value(tab, ia, ib, fa, i, f, c):
     return v0 + f * (v1 - v0)
 
 
-# Rail-equilibrium solve: stop when the force residual is below this [N] (the forces are ~1e4-1e5 N)
+# Rail-equilibrium solve: stop when the force residual is below this [N] (the forces are ~1e4-1e5 N).
+# Issue 17 measured 5 N: 1.13x faster, limit ladders moved only inside their round-off bands
+# (docs/ladder-comparison.md), but the stopping decision then flips with round-off: the lock run
+# of tests/models/test_dampers.py moved by 3e-5 under a 1e-12 speed change and by 2.6e-4 on the
+# generic CPU target (1e-6 and 5e-6 at 0.5 N). Kept at 0.5 N.
 RAIL_TOL = 0.5
 RAIL_MAXIT = 16
 RAIL_STEP_MAX = 2e-3  # [m] largest iteration step (deflections are < 7 mm; steps are ~um)
 # Spin balance of a wheelset: Newton on the axle torque; stop when the spin creepage moves by less
-SPIN_TOL = 1e-8  # [1] (r0 * d Omega; 0.1 N of T_x)
+SPIN_TOL = 1e-8  # [1] (r0 * d Omega; 0.1 N of T_x; issue 17: 1e-7 is 1.05x faster but moves limits)
 SPIN_MAXIT = 8
 SPIN_OUTER = 3  # rail solves repeated with the new spin while it moves T_y by more than SPIN_FORCE_TOL
 SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force

@@ -6,8 +6,9 @@ config -> :class:`Plan` (one :class:`StudyPlan` per study, from :func:`sweep.stu
 (:mod:`sweep.engine.store`). The studies (:mod:`sweep.studies`), the engine and the analysis
 all import these from here, so none of them has to import another to name them.
 
-The cost model of batch sizing and ``railsweep plan`` lives here too
-(:data:`COST_PER_SIM_SECOND`, :data:`BATCH_TARGET_S`).
+The nominal costs that size the batches (store chunks) live here too
+(:data:`COST_PER_SIM_SECOND`, :data:`BATCH_TARGET_S`); the measured time estimate of
+``railsweep plan`` is :mod:`sweep.cost`.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ import numpy as np
 
 DEFAULT_MODEL = "models.simulate:simulate"
 
-# Measured cost of one case on this 2-core machine [s of CPU per simulated second], used for
-# batch sizing and the core-hour estimate of `railsweep plan`.
-# Measured on the quick preset (grid search, 2 LocalCluster workers, model at dt = 5e-4 s):
-# mean 0.037 / 0.021 / 0.024 s per case (runs that derail stop the vehicle early).
+# Nominal cost of one case [s per simulated second]: it fixes the chunk layout of a store
+# (lines_per_chunk), so it must not depend on the machine or the physics of the day (a store
+# resumes anywhere with the same chunks). It is NOT a time estimate: the kernel of issue 16 runs
+# 4-11x slower than these figures from before it. railsweep plan predicts time by sweep.cost,
+# which scales these by measured factors.
 COST_PER_SIM_SECOND: dict[str, float] = {"vibration": 0.0019, "differential": 0.0026,
                                          "coupled": 0.0012}
 BATCH_TARGET_S = 20.0  # aim for batches of ~5-60 s of work
@@ -274,5 +276,5 @@ class Plan:
             lines.append(f"{'':13}line={s.line_dim}  chunk={s.chunks}  batches={len(s.blocks())}"
                          f"  ~{s.case_seconds:.2g} s/case  ~{s.core_seconds / 3600:.3g} core-h")
         lines.append(f"{'total':<13}{self.n_cases:>9,} cases  ~{self.core_hours:.3g} core-h "
-                     "(grid search; per-case time from sweep.plan.COST_PER_SIM_SECOND)")
+                     "(nominal: all cases, pre-issue-16 kernel; the time estimate follows)")
         return "\n".join(lines)

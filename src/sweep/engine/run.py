@@ -20,6 +20,7 @@ blocks whose chunk files are missing (:mod:`sweep.engine.verify`) so they are re
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import time
 from pathlib import Path
@@ -131,11 +132,19 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
         print(f"  {total:,} cases in {sum(len(s.blocks()) for s in p.studies.values())} "
               f"batches; {todo:,} cases in {len(payloads)} batches to run", file=sys.stderr)
         stats = {"run": 0, "skipped": 0, "failed": 0, "unstable": 0, "case_time": 0.0}
+        # per study, for the cost record (sweep.cost): cases run, their time and nominal cost
+        by_study = {name: {"cases": 0, "case_time": 0.0, "nominal": 0.0, "lines": 0}
+                    for name in stores}
+        for pl, name in zip(payloads, owners, strict=True):
+            by_study[name]["lines"] += int(pl.valid.any(axis=pl.dims.index(pl.line_dim)).sum())
+        workers, t_dispatch, t_done = 0, math.nan, math.nan
         if payloads:
             model_path = contexts[owners[0]].model
             with open_backend(cfg.cluster) as backend:
                 if hasattr(backend, "warmup"):
                     backend.warmup(_Warmup(model_path))
+                workers = int(getattr(backend, "n_workers", 0) or 1)
+                t_dispatch = time.perf_counter()
                 bar = tqdm(total=todo, unit="case", disable=quiet, file=sys.stderr,
                            smoothing=0.1, desc="cases")
 
@@ -148,11 +157,16 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
                     stats["unstable"] += int((st == UNSTABLE).sum())
                     wt = result.values["wall_time"]
                     stats["case_time"] += float(wt[wt == wt].sum())
+                    pst = by_study[owners[i]]
+                    pst["cases"] += result.n_run
+                    pst["case_time"] += float(wt[wt == wt].sum())
+                    pst["nominal"] += result.n_run * p.studies[owners[i]].case_seconds
                     bar.set_postfix(run=stats["run"], skipped=stats["skipped"], refresh=False)
                     bar.update(int(((st == OK) | (st == SKIPPED) | (st == FAILED)
                                     | (st == UNSTABLE)).sum()))
 
                 backend.map_batches(run_batch, payloads, on_done)
+                t_done = time.perf_counter()
                 bar.close()
         wall = time.perf_counter() - t_start
         for name, store in stores.items():
@@ -167,8 +181,21 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
     per = stats["case_time"] / stats["run"] if stats["run"] else float("nan")
     print(f"  simulated {stats['run']:,} cases ({per:.3g} s/case), wall {wall:.1f} s",
           file=sys.stderr)
+    analysis_s = None
     if cfg.analyze and set(stores) & set(ANALYZED_STUDIES):
-        _analyze(out, missing=sum(s.counts()["missing"] for s in stores.values()))
+        t_an = time.perf_counter()
+        if _analyze(out, missing=sum(s.counts()["missing"] for s in stores.values())):
+            analysis_s = time.perf_counter() - t_an
+    if math.isfinite(t_done) and contexts[owners[0]].model == DEFAULT_MODEL:
+        try:  # the record only feeds railsweep plan: a failure here must not fail a finished run
+            from models._jit import SOURCE_HASH
+            from sweep.cost import record_run
+
+            record_run(by_study, cfg.search, cfg.preset.name, workers, t_done - t_dispatch,
+                       t_dispatch - t_start, analysis_s, str(SOURCE_HASH))
+        except Exception as exc:  # noqa: BLE001
+            print(f"railsweep run: the cost record was not updated ({type(exc).__name__}: "
+                  f"{exc})".splitlines()[0], file=sys.stderr)
     return 0
 
 
@@ -176,16 +203,17 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
 ANALYZED_STUDIES: tuple[str, ...] = ("vibration", "differential", "coupled")
 
 
-def _analyze(out: Path, missing: int) -> None:
-    """The analysis step of ``railsweep run`` (``analyze=false`` skips it)."""
+def _analyze(out: Path, missing: int) -> bool:
+    """The analysis step of ``railsweep run`` (``analyze=false`` skips it); True if it ran."""
     if missing:
         print(f"  analysis skipped: {missing:,} cases are still missing; rerun to finish them "
               f"(or `railsweep analyze out={out}` on what is there)", file=sys.stderr)
-        return
+        return False
     from sweep.report import analyze
     from sweep.report.build import summary
 
     print(summary(analyze(out)), file=sys.stderr)
+    return True
 
 
 @dataclasses.dataclass(frozen=True)
