@@ -17,8 +17,9 @@ time estimate. This module turns them into one, from measurements:
     carries to the paper's). ``search=grid`` runs every case.
 ``parallel_efficiency``, ``startup_s``, ``analysis_s``
     summed case time / (sweep wall time x workers), the seconds before the first batch
-    (composing, opening stores, starting the cluster, compiling or loading the kernels) and the
-    analysis of the run's preset.
+    (composing, opening stores, starting the cluster, compiling or loading the kernels; kept
+    apart for a cold and a warm Numba cache, :func:`kernels_cached`) and the analysis of the
+    run's preset.
 
 Every ``railsweep run`` that simulates at least :data:`MIN_CASES` cases writes its figures into
 a per-machine record (:func:`record_path`; one entry per machine label, study and search), and
@@ -93,19 +94,33 @@ class CostFigure:
 # limit lines (8,470 / 1,260; 4,625 / 840; 23,471 / 5,670).
 REFERENCE_LABEL = "reference machine (AMD EPYC, 2 cores, znver3; docs/performance.md)"
 REFERENCE: dict[tuple[str, str], CostFigure] = {
-    ("vibration", "grid"): CostFigure(5.231, None, 1584, "9a61ec1c", "quick preset run, 2026-12-17"),
-    ("differential", "grid"): CostFigure(5.781, None, 1134, "9a61ec1c", "quick preset run, 2026-12-17"),
-    ("coupled", "grid"): CostFigure(5.662, None, 2520, "9a61ec1c", "quick preset run, 2026-12-17"),
+    ("vibration", "grid"): CostFigure(5.592, None, 1584, "bc8ce393",
+                                      "fresh-venv quick run, 2026-12-17"),
+    ("differential", "grid"): CostFigure(4.271, None, 1134, "bc8ce393",
+                                         "fresh-venv quick run, 2026-12-17"),
+    ("coupled", "grid"): CostFigure(4.342, None, 2520, "bc8ce393", "fresh-venv quick run, 2026-12-17"),
     ("vibration", "adaptive"): CostFigure(7.477, 6.722, 8470, "e7352cc3", "paper stores, 2026-12-17"),
     ("differential", "adaptive"): CostFigure(7.115, 5.506, 4625, "e7352cc3",
                                              "paper stores, 2026-12-17"),
     ("coupled", "adaptive"): CostFigure(11.40, 4.140, 23471, "e7352cc3", "paper stores, 2026-12-17"),
 }
-# parallel efficiency of the quick run above (798.8 s of cases in 416.1 - 12.1 s on 2 workers),
-# start-up of a quick adaptive run the same day (12.1 s); analysis: quick (12.7 s, the grid run) and
-# paper (docs/reproduction/report.md, 45.3 s)
-REFERENCE_RUN = {"parallel_efficiency": 0.988, "startup_s": 12.1,
-                 "analysis_s": {"quick": 12.7, "paper": 45.3}}
+# that fresh run: parallel efficiency (summed case time / (sweep wall x 2 workers)), start-up with
+# a cold Numba cache (a machine without a record has not compiled yet: 46 s; 12 s warm) and the
+# analysis; paper analysis from docs/reproduction/report.md (45.3 s)
+REFERENCE_RUN = {"parallel_efficiency": 0.993, "startup_s": {"cold": 46.0, "warm": 12.1},
+                 "analysis_s": {"quick": 9.5, "paper": 45.3}}
+
+
+def kernels_cached() -> bool:
+    """Whether this code version's time loop is already compiled here (the Numba cache folder of
+    :func:`models._jit.cache_dir` holds its index file): a run then starts in seconds, not a
+    minute."""
+    from models._jit import cache_dir
+
+    try:
+        return any(Path(cache_dir()).rglob("simulate._run-*.nbi"))
+    except OSError:
+        return False
 
 
 def record_path() -> Path:
@@ -135,7 +150,7 @@ def _load() -> dict:
 
 def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
                sweep_wall_s: float, startup_s: float, analysis_s: float | None,
-               models: str) -> Path | None:
+               models: str, warm: bool = True) -> Path | None:
     """Write one run's measured figures into this machine's record.
 
     Parameters
@@ -152,6 +167,8 @@ def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
         Wall time of the dispatch phase [s].
     startup_s : float
         Seconds from the start of the command to the first dispatch [s].
+    warm : bool
+        Whether the kernels were compiled before the run started (:func:`kernels_cached`).
     analysis_s : float or None
         Seconds of the analysis step, None when it did not run.
     models : str
@@ -179,7 +196,9 @@ def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
     total = sum(s["case_time"] for s in studies.values())
     run = entry.setdefault("_run", {"analysis_s": {}})
     run["parallel_efficiency"] = min(1.0, total / (sweep_wall_s * max(workers, 1)))
-    run["startup_s"] = startup_s
+    if not isinstance(run.get("startup_s"), dict):
+        run["startup_s"] = {}
+    run["startup_s"]["warm" if warm else "cold"] = startup_s
     if analysis_s is not None:
         run.setdefault("analysis_s", {})[preset] = analysis_s
     path = record_path()
@@ -284,6 +303,9 @@ def estimate(plan, workers: int | None = None) -> Estimate:
     source = here if not used_ref else (REFERENCE_LABEL if not mine else
                                         f"{here}; the rest from the {REFERENCE_LABEL}")
     eff = run.get("parallel_efficiency", REFERENCE_RUN["parallel_efficiency"])
+    state = "warm" if kernels_cached() else "cold"
+    starts = run.get("startup_s")
+    starts = starts if isinstance(starts, dict) else {}
+    startup = starts.get(state, REFERENCE_RUN["startup_s"][state])
     return Estimate(studies, workers, eff if math.isfinite(eff) and eff > 0 else 1.0,
-                    float(run.get("startup_s", REFERENCE_RUN["startup_s"])), float(analysis),
-                    source)
+                    float(startup), float(analysis), source)

@@ -33,9 +33,9 @@ def test_without_a_record_the_plan_uses_the_reference_machine(record):
             sp.n_cases * fig.time_factor * sp.case_seconds)
         assert "reference machine" in est.studies[name]["source"]
     ref = cost.REFERENCE_RUN
+    start = ref["startup_s"]["warm" if cost.kernels_cached() else "cold"]
     assert est.wall_seconds == pytest.approx(
-        ref["startup_s"] + est.core_seconds / (2 * ref["parallel_efficiency"])
-        + ref["analysis_s"]["quick"])
+        start + est.core_seconds / (2 * ref["parallel_efficiency"]) + ref["analysis_s"]["quick"])
 
 
 def test_a_run_record_drives_the_next_estimate(record):
@@ -45,7 +45,8 @@ def test_a_run_record_drives_the_next_estimate(record):
                for name, sp in p.studies.items()}
     total = sum(s["case_time"] for s in studies.values())
     path = cost.record_run(studies, "grid", "quick", workers=2, sweep_wall_s=total / 1.6,
-                           startup_s=12.0, analysis_s=30.0, models="abc")
+                           startup_s=12.0, analysis_s=30.0, models="abc",
+                           warm=cost.kernels_cached())
     assert path == record and record.is_file()
     est = cost.estimate(p, workers=2)
     assert est.source.startswith("measured on this machine")
@@ -78,6 +79,16 @@ def test_adaptive_cases_per_line_carry_to_longer_ladders(record):
     assert "reference machine" in est.studies["differential"]["source"]  # not measured here
 
 
+def test_the_start_up_is_kept_apart_for_a_cold_and_a_warm_cache(record, monkeypatch):
+    studies = {"vibration": {"cases": 100, "case_time": 20.0, "nominal": 4.0, "lines": 0}}
+    cost.record_run(studies, "grid", "quick", 2, 12.0, 50.0, None, "abc", warm=False)
+    cost.record_run(studies, "grid", "quick", 2, 12.0, 9.0, None, "abc", warm=True)
+    p = _quick_plan()
+    for warm, start in ((False, 50.0), (True, 9.0)):
+        monkeypatch.setattr(cost, "kernels_cached", lambda warm=warm: warm)
+        assert cost.estimate(p, workers=2).startup_s == start
+
+
 def test_small_runs_and_broken_records_change_nothing(record):
     tiny = {"vibration": {"cases": cost.MIN_CASES - 1, "case_time": 1.0, "nominal": 0.1,
                           "todo": 10}}
@@ -108,6 +119,7 @@ def test_a_real_run_writes_the_record_that_the_plan_reads(record, tmp_path, monk
     assert all(entry[k]["time_factor"] > 0 and entry[k]["cases"] > 0
                for k in entry if k != "_run")
     assert 0 < entry["_run"]["parallel_efficiency"] <= 1
+    assert set(entry["_run"]["startup_s"]) <= {"warm", "cold"}
     est = cost.estimate(build(grid)[1], workers=1)
     assert est.source.startswith("measured on this machine")
     # the prediction for the same grid is the measured case time

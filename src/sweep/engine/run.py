@@ -90,12 +90,14 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
 
     from sweep.backends import open_backend
     from sweep.config import ConfigError
+    from sweep.cost import kernels_cached
     from sweep.engine.lock import StoreLock
     from sweep.engine.store import open_store
     from sweep.engine.verify import check_store, reset_blocks
     from sweep.engine.worker import make_payloads, run_batch
 
     t_start = time.perf_counter()
+    warm = kernels_cached()  # for the cost record: a cold start compiles for a minute
     cfg, p, contexts = build(overrides)
     if cfg.repair:
         raise ConfigError("repair=true: a railsweep verify key; run `railsweep verify out=DIR "
@@ -192,7 +194,7 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
             from sweep.cost import record_run
 
             record_run(by_study, cfg.search, cfg.preset.name, workers, t_done - t_dispatch,
-                       t_dispatch - t_start, analysis_s, str(SOURCE_HASH))
+                       t_dispatch - t_start, analysis_s, str(SOURCE_HASH), warm=warm)
         except Exception as exc:  # noqa: BLE001
             print(f"railsweep run: the cost record was not updated ({type(exc).__name__}: "
                   f"{exc})".splitlines()[0], file=sys.stderr)
