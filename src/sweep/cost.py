@@ -129,6 +129,14 @@ def record_path() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "railsweep" / "cost.json"
 
 
+def _shown(path: Path) -> str:
+    """``path`` for printing: under the home folder as ``~/...`` (no user's folder in a report)."""
+    try:
+        return "~/" + path.resolve().relative_to(Path.home().resolve()).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def machine_label() -> str:
     """This machine: host name, core count and the Numba CPU target (``"vm 2c znver3 #1a2b"``)."""
     from models._jit import compile_target, compile_target_label
@@ -278,7 +286,7 @@ def estimate(plan, workers: int | None = None) -> Estimate:
     workers = int(workers or os.cpu_count() or 1)
     label = machine_label()
     mine = _load()["machines"].get(label, {})
-    here = f"measured on this machine ({label}) by its railsweep runs, {record_path()}"
+    here = f"measured on this machine ({label}) by its railsweep runs, {_shown(record_path())}"
     studies, used_ref = {}, False
     for name, sp in plan.studies.items():
         raw = mine.get(f"{name}/{plan.search}")

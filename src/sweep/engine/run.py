@@ -158,10 +158,11 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
                     stats["failed"] += int((st == FAILED).sum())
                     stats["unstable"] += int((st == UNSTABLE).sum())
                     wt = result.values["wall_time"]
-                    stats["case_time"] += float(wt[wt == wt].sum())
+                    case_time = float(wt[wt == wt].sum())
+                    stats["case_time"] += case_time
                     pst = by_study[owners[i]]
                     pst["cases"] += result.n_run
-                    pst["case_time"] += float(wt[wt == wt].sum())
+                    pst["case_time"] += case_time
                     pst["nominal"] += result.n_run * p.studies[owners[i]].case_seconds
                     bar.set_postfix(run=stats["run"], skipped=stats["skipped"], refresh=False)
                     bar.update(int(((st == OK) | (st == SKIPPED) | (st == FAILED)
