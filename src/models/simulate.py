@@ -95,8 +95,8 @@ H_BODY_Y, H_BODY_PHI, H_BODY_Z = 28, 29, 30
 H_TX, H_SPIN = 31, 39  # per wheel: forward creep force [N]; per wheelset: axle spin / V [1/m]
 N_HIST = 43
 # scalar outputs of the kernel
-R_DERAILED, R_TDERAIL, R_MAXLAT, R_MAXLIFT, R_NSTEPS, R_STATUS, R_STEP_BAD = range(7)
-N_SCAL = 7
+R_DERAILED, R_TDERAIL, R_MAXLAT, R_MAXLIFT, R_NSTEPS, R_STATUS, R_STEP_BAD, R_WHEELSET = range(8)
+N_SCAL = 8
 
 
 @dataclass(frozen=True)
@@ -106,6 +106,11 @@ class Result:
     ``n_steps`` counts vehicle integration steps (they stop at derailment); ``duration`` is the
     simulated time of the structure (the whole input, or ``t_end``); ``wall_time`` is the time
     spent in the compiled kernel. Structure indices are NaN when there is no structure.
+    ``derail_wheelset`` is the index (order of :attr:`models.vehicle.VehicleModel.x_wheelset`)
+    of the wheelset whose lateral displacement crossed :data:`DERAIL_LIMIT` first, and
+    ``x_derail`` [m] its position along the track then (chainage of a
+    :class:`~models.track_field.TrackField`, whose ``x_origin`` is added); both NaN without a
+    derailment.
 
     Examples
     --------
@@ -133,6 +138,8 @@ class Result:
     status: str
     reason: str
     histories: dict | None = field(default=None, repr=False, compare=False)
+    derail_wheelset: float = math.nan
+    x_derail: float = math.nan
 
     def scalars(self) -> dict:
         """Every field except ``histories``."""
@@ -396,6 +403,11 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
                 derailed = True
                 just_stopped = True
                 t_derail = t
+                w_max = 0.0
+                for i in range(4):
+                    if abs(w_out[2 * i, 0]) > w_max:
+                        w_max = abs(w_out[2 * i, 0])
+                        scal[R_WHEELSET] = i
         s_hist[k + 1, 0] = ss[S_U]
         s_hist[k + 1, 1] = ss[S_V]
         s_hist[k + 1, 2] = ss[S_A]
@@ -694,6 +706,7 @@ def simulate(
     s_hist = np.zeros((n_in, 4))
     v_hist = np.zeros((n_in if histories else 1, N_HIST))
     scal = np.zeros(N_SCAL)
+    scal[R_WHEELSET] = -1.0
     dmp = model.dampers
     if dmp is not None:
         dmp_args = (dmp.idx, dmp.coef, maxwell_table(dmp.par, h), np.zeros((dmp.idx.shape[0], 3)),
@@ -751,8 +764,14 @@ def simulate(
         }
         if dmp is not None:
             hist["damper_force"] = dmp_args[4].copy()
+    derailed = bool(scal[R_DERAILED] > 0.5)
+    iw = int(scal[R_WHEELSET])
+    x_derail = math.nan
+    if derailed and iw >= 0:
+        x_derail = (float(model.x_wheelset[iw]) + float(speed) * float(scal[R_TDERAIL])
+                    + (float(fld.x_origin) if fld is not None else 0.0))
     return Result(
-        derailed=bool(scal[R_DERAILED] > 0.5),
+        derailed=derailed,
         t_derail=float(scal[R_TDERAIL]),
         max_lateral=float(scal[R_MAXLAT]),
         max_lift=float(max(scal[R_MAXLIFT], 0.0)),
@@ -764,6 +783,8 @@ def simulate(
         status=status,
         reason=reason,
         histories=hist,
+        derail_wheelset=float(iw) if derailed and iw >= 0 else math.nan,
+        x_derail=x_derail,
     )
 
 

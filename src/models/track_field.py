@@ -71,6 +71,9 @@ class TrackField:
         Optional structure-top histories of the location being checked, for the response
         indices of :func:`models.simulate.simulate`: ``dt`` [s], ``acc_abs``, ``acc_rel``
         [m/s^2], ``vel`` [m/s], ``disp`` [m] over the whole input.
+    x_origin : float
+        Chainage of the frame's ``x = 0`` [m] (a line's ``x`` minus it is ``x`` here);
+        :func:`models.simulate.simulate` adds it to the derailment position ``x_derail``.
 
     Examples
     --------
@@ -89,6 +92,7 @@ class TrackField:
     t0: float = 0.0
     beta: float = BETA_DEFAULT
     reference: dict | None = field(default=None, repr=False, compare=False)
+    x_origin: float = 0.0
 
     def __post_init__(self) -> None:
         x = np.ascontiguousarray(self.x, dtype=np.float64)
@@ -110,6 +114,8 @@ class TrackField:
                                  "is (0, inf) 1/m")
         if not math.isfinite(self.t0):
             raise ParameterError(f"track field t0={self.t0!r} s must be finite")
+        if not math.isfinite(self.x_origin):
+            raise ParameterError(f"track field x_origin={self.x_origin!r} m must be finite")
         object.__setattr__(self, "x", x)
         object.__setattr__(self, "u", u)
         object.__setattr__(self, "v", v)

@@ -22,7 +22,8 @@ DONE_CODES: tuple[int, ...] = (OK, UNSTABLE, FAILED, SKIPPED, ABSENT)
 
 # per-case float outputs, in store order (derailed and status are separate)
 FLOAT_VARS: tuple[str, ...] = ("t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv",
-                               "psd", "si", "fs", "teq_prime", "residual", "wall_time")
+                               "psd", "si", "fs", "teq_prime", "residual", "x_derail",
+                               "derail_wheelset", "wall_time")
 
 # per-case variables: name -> (units, long_name)
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -38,6 +39,10 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "fs": ("Hz", "predominant frequency of the structure-top acceleration"),
     "teq_prime": ("s", "equivalent period T'eq = 2 pi sqrt(PSD/PSA)"),
     "residual": ("m", "residual structure displacement"),
+    "x_derail": ("m", "position along the track (line chainage) of the derailing wheelset "
+                 "(NaN if none)"),
+    "derail_wheelset": ("1", "index of the wheelset that derailed first, 0..3 in the order of "
+                        "the vehicle model's wheelsets (NaN if none)"),
     "wall_time": ("s", "wall-clock time of the case"),
     "status": ("1", "case status"),
 }

@@ -328,3 +328,31 @@ def test_external_force_deflects_piers_and_frames_statically():
     with pytest.raises(ParameterError, match="external_force has shape"):
         respond_line(model, np.zeros((len(GROUND_TYPES), n_t)), DT, 1.0,
                      external_force=np.zeros((2, 2)))
+
+
+def test_the_derailment_position_is_the_derailing_wheelset_on_the_line():
+    """x_derail = x_origin + x_wheelset[derail_wheelset] + V t_derail, and the chainage origin
+    of a field moves only x_derail (the same run otherwise, bit for bit)."""
+    from models.vehicle import vehicle_model
+
+    veh, wr = VehicleParams(), WheelRailParams()
+    speed = 300.0 * KMH_TO_M_S
+    ag = np.zeros(601)
+    tp = TrackParams(shape="single", angle_mrad=40.0, boundary_position=30.0)
+    fld = field_from_kinks(kinks(tp), 1e4, tp.beta)
+    a = simulate(veh, wr, None, ag, DT, speed, fld, t_end=6.0)
+    assert a.derailed and a.derail_wheelset in (0.0, 1.0, 2.0, 3.0)
+    xw = vehicle_model(veh, wr).x_wheelset
+    assert a.x_derail == pytest.approx(xw[int(a.derail_wheelset)] + speed * a.t_derail, abs=1e-9)
+    assert 30.0 - 5.0 < a.x_derail < 30.0 + 40.0  # at (just past) the kink
+    shifted = TrackField(fld.x, fld.u, fld.v, dt=fld.dt, beta=fld.beta, x_origin=1234.5)
+    b = simulate(veh, wr, None, ag, DT, speed, shifted, t_end=6.0)
+    assert (b.t_derail, b.max_lateral, b.derail_wheelset) == (a.t_derail, a.max_lateral,
+                                                              a.derail_wheelset)
+    assert b.x_derail == pytest.approx(a.x_derail + 1234.5, abs=1e-9)
+    # no derailment: both NaN
+    c = simulate(veh, wr, None, ag, DT, speed, field_from_kinks(kinks(TrackParams(
+        shape="single", angle_mrad=1.0)), 1e4, tp.beta), t_end=2.0)
+    assert not c.derailed and math.isnan(c.x_derail) and math.isnan(c.derail_wheelset)
+    with pytest.raises(ParameterError, match="x_origin"):
+        TrackField(fld.x, fld.u, fld.v, dt=fld.dt, x_origin=math.nan)

@@ -33,7 +33,7 @@ def test_warmup_and_scalars():
     keys = set(r.scalars())
     assert {"derailed", "t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv", "psd",
             "si", "fs", "teq_prime", "residual", "duration", "n_steps", "wall_time", "status",
-            "reason"} == keys
+            "reason", "derail_wheelset", "x_derail"} == keys
     assert r.status == "ok" and r.duration == pytest.approx(0.1)
 
 

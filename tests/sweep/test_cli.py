@@ -93,8 +93,8 @@ def test_unknown_command_and_config(capsys):
     assert "sine" in capsys.readouterr().out.split()
 
 
-SIM_KEYS = ["derailed", "t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv", "psd", "si", "fs",
-            "teq_prime", "duration", "n_steps", "wall_time"]
+SIM_KEYS = ["derailed", "t_derail", "x_derail", "derail_wheelset", "max_lateral", "max_lift", "psa",
+            "psa_rel", "psv", "psd", "si", "fs", "teq_prime", "duration", "n_steps", "wall_time"]
 
 
 def test_simulate_cli_derailing_case_json_plot_netcdf(tmp_path, capsys):
@@ -107,6 +107,7 @@ def test_simulate_cli_derailing_case_json_plot_netcdf(tmp_path, capsys):
     assert list(data) == SIM_KEYS
     assert data["derailed"] is True and 0 < data["t_derail"] < data["duration"]
     assert data["max_lateral"] >= 0.07
+    assert data["derail_wheelset"] in (0, 1, 2, 3) and data["x_derail"] > 0.0
     assert png.stat().st_size > 10_000
     import xarray as xr
 

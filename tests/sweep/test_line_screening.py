@@ -193,6 +193,9 @@ def test_line_command_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert err.count("\n") == 0 and "type='arch' is unknown" in err
     assert main(["line", "line.speed_kmh=50", "precise=false", f"out={tmp_path}"]) == 2
     assert "valid range is [120, 500] km/h" in capsys.readouterr().err
+    assert main(["line", "multiple_factor=0.5", "precise=false", f"out={tmp_path}"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "multiple_factor='0.5': out of range; valid range is [1, 3]" in err
 
 
 def test_line_command_screening_only(tmp_path):
@@ -207,6 +210,14 @@ def test_line_command_screening_only(tmp_path):
     assert len(rep["locations"]) == ds.sizes["structure"]
     assert (out / "line-fig11.png").stat().st_size > 20_000
     assert not (out / "line.zarr").exists()
+    # an explicit multiple-angle factor (docs/joint-spans.md) lowers the RSI of multiple rotations
+    out2 = tmp_path / "m"
+    assert main(["line", "precise=false", "line.steps=8", "multiple_factor=1.24",
+                 f"out={out2}"]) == 0
+    ds2 = open_result(out2 / "line-screening.zarr")
+    assert "multiple_factor=1.24" in ds2.attrs["limits"]
+    dif, dif2 = ds["differential_contribution"].values, ds2["differential_contribution"].values
+    np.testing.assert_allclose(dif2, dif * (1.24 / 1.6) ** 1.8, rtol=1e-12)
 
 
 @pytest.mark.slow
@@ -227,6 +238,10 @@ def test_line_check_runs_and_resumes_through_the_engine(tmp_path):
     derailed = ds.derailed.values[:, 0, :]
     for i in range(2):
         assert derailed[i, lim[i]] and not derailed[i, :lim[i]][st[i, 0, :lim[i]] == 1].any()
+    # the derailment position is a line chainage, inside the running window around the location
+    for i in range(2):
+        x = float(ds.x_derail.values[i, 0, lim[i]])
+        assert -400.0 < x - float(ds.chainage.values[i]) < 250.0
     # the structure indices of the passed location are stored
     ok = st == 1
     assert np.all(np.isfinite(ds.psa.values[ok])) and np.all(ds.psa.values[ok] > 0)

@@ -347,3 +347,25 @@ def test_a_store_from_before_model_versions_is_resumed_and_upgraded(clean, tmp_p
     assert list(ds.attrs["model_versions"]) == [models_version()]
     assert (ds[MODEL_VERSION] == 0).all()
     assert check_store(out / surrogate.store).faults == []
+
+
+def test_a_store_from_before_the_derailment_position_is_resumed_and_upgraded(clean, tmp_path,
+                                                                             surrogate):
+    """Issue 19 added x_derail and derail_wheelset: an older store gets them (NaN) on resume."""
+    out = surrogate.copy(clean, tmp_path / "p")
+    for var in ("x_derail", "derail_wheelset"):
+        shutil.rmtree(out / surrogate.store / var)
+    meta_path = out / surrogate.store / "zarr.json"
+    meta = json.loads(meta_path.read_text())
+    meta.pop("consolidated_metadata", None)
+    meta_path.write_text(json.dumps(meta))
+    shutil.rmtree(out / surrogate.store / "status" / "c" / "0" / "2")  # one block still to run
+    assert "x_derail" not in zarr.open_group(str(out / surrogate.store), mode="r")
+    assert surrogate.run(out) == 0
+    ds = open_result(out / surrogate.store)
+    assert ds["x_derail"].attrs["units"] == "m" and ds["x_derail"].shape == ds["status"].shape
+    assert "derail_wheelset" in ds and check_store(out / surrogate.store).faults == []
+    assert "before the variable existed" in ds["x_derail"].attrs["note"]
+    ref = open_result(clean / surrogate.store)
+    for k in ("derailed", "status", "max_lateral", "limit_index"):
+        xr.testing.assert_identical(ds[k], ref[k])

@@ -43,7 +43,8 @@ def simulate_run(cfg: RailsweepConfig, histories: bool = False):
     return rec, result
 
 
-SIMULATE_KEYS = ("derailed", "t_derail", "max_lateral", "max_lift", "psa", "psa_rel", "psv",
+SIMULATE_KEYS = ("derailed", "t_derail", "x_derail", "derail_wheelset", "max_lateral",
+                 "max_lift", "psa", "psa_rel", "psv",
                  "psd", "si", "fs", "teq_prime", "duration", "n_steps", "wall_time")
 
 

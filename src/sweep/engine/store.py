@@ -465,6 +465,26 @@ def _add_compile_target(path: Path, plan: StudyPlan) -> None:
     group.attrs.update({"compile_targets": [UNKNOWN_TARGET] if done.any() else []})
 
 
+def _add_float_vars(path: Path, plan: StudyPlan, names: list[str]) -> None:
+    """Give a store from before a per-case output existed (``x_derail`` and
+    ``derail_wheelset``, issue 19) those arrays, NaN for every case (not computed then)."""
+    import zarr
+
+    group = zarr.open_group(str(path), mode="r+")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for k in names:
+            units, long_name = VARIABLES[k]
+            arr = group.create_array(k, shape=plan.shape, chunks=plan.chunks, dtype=np.float64,
+                                     fill_value=np.nan, compressors=chunk_codecs(),
+                                     dimension_names=plan.dims,
+                                     attributes={"units": units, "long_name": long_name,
+                                                 "note": "NaN for cases computed before the "
+                                                         "variable existed"},
+                                     config={"write_empty_chunks": True})
+            arr[...] = np.full(plan.shape, np.nan)  # every chunk stored: format 2 checks them
+
+
 def _add_model_version(path: Path, plan: StudyPlan, version: str) -> None:
     """Give a legacy store a ``model_version`` array: its done cases get ``version`` (index 0,
     the fill value, so no chunk is written)."""
@@ -535,6 +555,8 @@ def open_store(path: str | Path, plan: StudyPlan, cfg: RailsweepConfig, search: 
             _add_model_version(path, plan, have[0])
         if COMPILE_TARGET not in group:
             _add_compile_target(path, plan)
+        if any(k not in group for k in FLOAT_VARS):
+            _add_float_vars(path, plan, [k for k in FLOAT_VARS if k not in group])
         targets = stored_targets(path)
         here = compile_target_json()
         if targets and here not in targets:  # early word; each worker's batch is checked too

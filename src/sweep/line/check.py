@@ -118,7 +118,7 @@ def check_inputs(line: LoadedLine, i: int, offset: float, scale: float, speed_m_
     ref = {"dt": dt, "acc_abs": r.acc_abs[node], "acc_rel": r.acc_rel[node],
            "vel": r.vel[node], "disp": r.disp[node]}
     fld = TrackField(nx[lo:hi] - x_origin, u_eff, v_eff, dt=dt, t0=0.0,
-                     beta=line.model.params.beta, reference=ref)
+                     beta=line.model.params.beta, reference=ref, x_origin=x_origin)
     g = int(line.model.node_ground[node])
     ag = np.ascontiguousarray(ramp * scale * line.ground[g, k0:k1 + 1])
     return {"structure": None, "ground_acc": ag, "dt_input": dt, "speed_m_s": float(speed_m_s),

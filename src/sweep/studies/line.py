@@ -112,6 +112,10 @@ class LineGrid(Validated):
         if not self.scale_max > self.scale_min:
             self.fail("scale_max", self.scale_max,
                       f"must be > study.line.scale_min={self.scale_min} [1]")
+        self._check_window()
+
+    def _check_window(self) -> None:
+        """The per-location check's passage offsets and window (a subclass may run another)."""
         if len(set(self.offsets_s)) != len(self.offsets_s) or not self.offsets_s:
             self.fail("offsets_s", list(self.offsets_s), "need one or more distinct offsets [s]")
         if self.fade > self.t_before:
