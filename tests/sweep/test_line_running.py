@@ -152,6 +152,18 @@ def test_railsweep_line_mode_running_runs_resumes_and_reports(tmp_path):
     assert (out / "line-running-fig11.png").stat().st_size > 20_000
     assert "# Whole-line running analysis" in (out / "line-running-report.md").read_text()
     assert not (out / "line.zarr").exists()
+    # beside a per-location check in the same folder: the report's line-verification entry
+    assert main(["line", "line.locations=[RF034,RF050]", "line.offsets_s=[0.0]", "line.steps=5",
+                 "line.scale_min=0.2", "line.scale_max=1.6", "cluster=sync", f"out={out}",
+                 "--quiet"]) == 0
+    from sweep.report.build import _line_verification
+
+    entry, (screen, lim, precise) = _line_verification(
+        open_result(out / "line-screening.zarr").load(), open_result(out / "line.zarr").load(),
+        open_result(out / "line_running.zarr").load(), out.name)
+    assert entry["whole_line"]["n_t0"] == 2 and entry["per_location"]["n_locations"] == 2
+    assert list(precise["structure"]) == ["RF034", "RF050"]
+    assert main(args) == 0  # mode=running again: the figure now draws the check's limits too
 
 
 def test_mode_is_checked_in_one_line(capsys, tmp_path):

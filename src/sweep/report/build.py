@@ -413,6 +413,26 @@ def _blocks(rep: dict) -> list[tuple]:
 
         b.append(("h", 3, "P(derail) along the line"))
         b.append(("p", f"Line `{ln['folder']}`. " + line_paragraph(ln)))
+    lv = rep.get("line_verification")
+    if lv:
+        w, c = lv["whole_line"], lv["per_location"]
+        b.append(("h", 3, "Line verification: the whole-line running analysis"))
+        b.append(("p", f"Line `{lv['folder']}` (SYNTHETIC; docs/line-verification.md). The car "
+                  f"runs the whole line through the record, entering it at {w['n_t0']} times: "
+                  f"the line's limit is factor {_fmt(w['line_limit'])}, {_fmt(w['line_ratio'])}× "
+                  "the screening's smallest RSI = 1 factor; each entry's limit over the RSI = 1 "
+                  "factor of the structure where it derails: median "
+                  f"{_fmt(w['ratio_limit_over_rsi1']['median'])} (range "
+                  f"{_fmt(w['ratio_limit_over_rsi1']['min'])}–"
+                  f"{_fmt(w['ratio_limit_over_rsi1']['max'])}); {len(w['hits'])} of the "
+                  f"screening's {w['n']} weakest among the derailment sites, "
+                  f"{_fmt(w['share_at_weakest'])} of the limit derailments at them. The "
+                  "per-location check: median ratio "
+                  f"{_fmt(c['ratio_precise_over_screening']['median'])} (range "
+                  f"{_fmt(c['ratio_precise_over_screening']['min'])}–"
+                  f"{_fmt(c['ratio_precise_over_screening']['max'])}), Spearman "
+                  f"{_fmt(c['spearman'])} over {c['n_locations']} locations, "
+                  f"{len(c['hits'])} of {c['n']} weakest common."))
     b.append(("h", 2, "Figures"))
     for path, cap in rep["figures"]:
         b.append(("fig", path, cap))
@@ -514,7 +534,31 @@ def _figures(out_dir: Path, parts: dict, limits: dict) -> list[tuple[str, str]]:
         line_figure(*parts["line_fragility"], folder / "line-fragility.png")
         made.append(("figures/line-fragility.png", "P(derail | amplitude factor) along the "
                      "line from the running check, beside the RSI = 1 factor (Fig. 11 style)"))
+    if "line_running" in parts:
+        from sweep.report.line_running import fig11_running
+
+        folder.mkdir(parents=True, exist_ok=True)
+        fig11_running(*parts["line_running"], folder / "line-running-fig11.png")
+        made.append(("figures/line-running-fig11.png", "the whole-line running analysis: where "
+                     "and at which factor the car derails for each entry time, over the RSI = 1 "
+                     "factor (Fig. 11 style)"))
     return made
+
+
+def _line_verification(screen, check, running, folder: str) -> tuple[dict, tuple]:
+    """The whole-line analysis and the per-location check against the screening."""
+    from sweep.report.line import agreement, precise_limits
+    from sweep.report.line_running import running_agreement, running_limits
+
+    lim = running_limits(running, screen)
+    p = precise_limits(check)
+    ids = list(np.asarray(screen["structure"].values).astype(str))
+    pos = [ids.index(x) for x in p["structure"]]
+    s_lim = np.asarray(screen["limit_scale_interp"].values, float)[pos]
+    entry = {"folder": folder, "whole_line": running_agreement(screen, lim),
+             "per_location": agreement(p["structure"], s_lim, p["limit"], 10,
+                                       p["mean_over_offsets"])}
+    return entry, (screen, lim, p)
 
 
 def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: float = 0.05,
@@ -603,15 +647,19 @@ def analyze(out_dir: Path | str, n_boot: int = 200, seed: int = 0, tau_eq2: floa
         head["fragility"] = entry
         parts["fragility"] = p
         parts["fragility_im"] = fragility_im
-    if fragility and line_dir is not None:
-        from sweep.report.fragility import line_summary
-
+    if line_dir is not None:
         ld = Path(line_dir)
         screen, check = (open_study(ld / "line-screening.zarr"), open_study(ld / "line.zarr"))
-        line_entry, lf = line_summary(screen.load(), check.load())
-        line_entry["folder"] = ld.name
-        head.setdefault("fragility", {})["line"] = line_entry
-        parts["line_fragility"] = (screen, lf)
+        if fragility:
+            from sweep.report.fragility import line_summary
+
+            line_entry, lf = line_summary(screen.load(), check.load())
+            line_entry["folder"] = ld.name
+            head.setdefault("fragility", {})["line"] = line_entry
+            parts["line_fragility"] = (screen, lf)
+        if (ld / "line_running.zarr").exists():  # the whole-line analysis (issue 19)
+            head["line_verification"], parts["line_running"] = _line_verification(
+                screen.load(), check.load(), open_study(ld / "line_running.zarr").load(), ld.name)
     if "differential" in limits:
         h, p = differential_headlines(limits["differential"], n_boot, seed)
         head.update(h)
