@@ -538,7 +538,8 @@ def _figures(out_dir: Path, parts: dict, limits: dict) -> list[tuple[str, str]]:
         from sweep.report.line_running import fig11_running
 
         folder.mkdir(parents=True, exist_ok=True)
-        fig11_running(*parts["line_running"], folder / "line-running-fig11.png")
+        screen, lim, precise = parts["line_running"]
+        fig11_running(screen, lim, folder / "line-running-fig11.png", precise)
         made.append(("figures/line-running-fig11.png", "the whole-line running analysis: where "
                      "and at which factor the car derails for each entry time, over the RSI = 1 "
                      "factor (Fig. 11 style)"))
