@@ -84,6 +84,96 @@ def bump_factor() -> float:
     return float(json.loads(JOINT_SPANS.read_text())["patterns"][BUMP]["single_over_this"])
 
 
+SINGLE_JSON = ROOT / "results" / "line-window" / "single-structure.json"
+
+
+def _single_limit(args) -> tuple[str, float]:
+    """Smallest derailing factor of the line's ladder when the car rides structure ``sid``
+    alone for the whole record (the vibration study's test; bisection, NaN: none)."""
+    from models.line import _spring
+    from models.simulate import simulate
+    from models.units import KMH_TO_M_S
+    from sweep.config import compose
+    from sweep.studies.line import LineGrid, loaded_line
+
+    sid, = args
+    g = LineGrid()
+    cfg = compose([f"vehicle={g.vehicle}"])
+    line = loaded_line(g)
+    st = line.file.structures[line.file.ids.index(sid)]
+    sp = _spring(st, line.model.params, st.feq, st.length)
+    from models.line import GROUND_TYPES
+
+    ag = line.ground[GROUND_TYPES.index(st.ground)]
+    ladder = g.ladder()
+
+    def derails(k: int) -> bool:
+        r = simulate(cfg.vehicle, cfg.contact, sp, ladder[k] * ag, line.dt,
+                     g.speed_kmh * KMH_TO_M_S)
+        return bool(r.derailed)
+
+    lo, hi = -1, ladder.size - 1
+    if not derails(hi):
+        return sid, math.nan
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if derails(mid):
+            hi = mid
+        else:
+            lo = mid
+    return sid, float(ladder[hi])
+
+
+def single_structure(every: int, procs: int = 2) -> dict:
+    """The single-structure limit of every ``every``-th structure (not the embankments)."""
+    from multiprocessing import Pool
+
+    from sweep.studies.line import LineGrid, line_file
+
+    lf = line_file(LineGrid())
+    ids = [s.id for s in lf.structures[::every] if s.type != "embankment"]
+    t = time.perf_counter()
+    with Pool(procs) as pool:
+        res = dict(pool.map(_single_limit, [(i,) for i in ids]))
+    out = {"limits": res, "wall_s": time.perf_counter() - t, "procs": procs}
+    SINGLE_JSON.parent.mkdir(parents=True, exist_ok=True)
+    SINGLE_JSON.write_text(json.dumps(out, indent=1))
+    return out
+
+
+def _decomposition(screen, window_store) -> dict:
+    """check / RSI = (check / single structure) x (single structure / RSI), per location."""
+    from sweep.report.line import precise_limits
+
+    single = json.loads(SINGLE_JSON.read_text())
+    p = precise_limits(window_store)
+    ids = list(np.asarray(screen["structure"].values).astype(str))
+    from sweep.line.screening import crossing
+
+    rsi1 = np.asarray(screen["limit_scale_interp"].values, float)
+    scales = np.asarray(screen["scale"].values, float)
+    vib = np.asarray(screen["vibration_contribution"].values, float)
+    rows = []
+    for sid, chk in zip(p["structure"], p["limit"], strict=True):
+        one = single["limits"].get(str(sid), math.nan)
+        i = ids.index(str(sid))
+        r = rsi1[i]
+        rv = crossing(scales, vib[i])[2]  # the vibration term alone reaches 1
+        if all(math.isfinite(v) for v in (one, float(chk), r, rv)):
+            rows.append((str(sid), float(r), float(rv), float(one), float(chk)))
+    a = np.array([x[1:] for x in rows])
+
+    def med(v):
+        return {"median": float(np.median(v)), "min": float(v.min()), "max": float(v.max())}
+
+    return {"n": len(rows), "single_over_rsi1": med(a[:, 2] / a[:, 0]),
+            "single_over_rsi1_vibration": med(a[:, 2] / a[:, 1]),
+            "check_over_single": med(a[:, 3] / a[:, 2]), "check_over_rsi1": med(a[:, 3] / a[:, 0]),
+            "wall_s": single["wall_s"],
+            "rows": [dict(zip(("id", "rsi1", "rsi1_vibration", "single", "check"), x,
+                              strict=True)) for x in rows]}
+
+
 def _screens(variants: bool = False):
     from sweep.analysis.rsi import Limits, fitted_limits
     from sweep.line.screening import screen
@@ -174,6 +264,9 @@ def report(times: dict | None = None) -> dict:
         out["comparisons"][f"whole-line/{label}"] = _whole_line_row(sc, running)
         out["comparisons"][f"per-location/{label}"] = _per_location_row(sc, check)
     screens = {k: screens[k] for k in ("paper", "fitted")}
+    if SINGLE_JSON.exists() and (_folder("default") / "line.zarr").exists():
+        out["decomposition"] = _decomposition(screens["paper"],
+                                              open_result(_folder("default") / "line.zarr"))
     out["costs"]["whole-line"] = _wall(running)
     out["costs"]["per-location (all)"] = _wall(check)
     for name in WINDOWS:
@@ -260,6 +353,25 @@ def render(d: dict) -> str:
                          f"{_f(r['spearman'])} | {r['hits']} of {r['n']} | "
                          f"{_f(r['at_location'], '.0%')} |")
         L.append("")
+    dc = d.get("decomposition")
+    if dc:
+        def m(x):
+            return f"{x['median']:.2f} ({x['min']:.2f}–{x['max']:.2f})"
+
+        L += ["## The same structures alone (the test behind α_lim)", "",
+              "Every third structure (not the embankments) as the vibration study tests it: its "
+              "own SDOF (the line's skeleton, mass and damping), its ground type's wave, the car "
+              "riding it for the whole 30 s record at 320 km/h, no kink, bisected on the line's "
+              f"ladder ({dc['wall_s']:.0f} s on 2 processes). Per location, median (range) over "
+              f"{dc['n']} locations:", "",
+              "| ratio | median (range) | reads |", "|---|---|---|",
+              f"| per-location check / RSI = 1 factor | {m(dc['check_over_rsi1'])} | the gap |",
+              f"| single structure / RSI = 1 factor | {m(dc['single_over_rsi1'])} | |",
+              "| single structure / the factor where the RSI's vibration term alone reaches 1 "
+              f"| {m(dc['single_over_rsi1_vibration'])} | Eq. (2) against our car on the same "
+              "structure (no kink on either side) |",
+              f"| per-location check / single structure | {m(dc['check_over_single'])} | what "
+              "the line (passing over many different structures) changes |", ""]
     L += ["## Cost", "", "| store | cases run | case time [core-s] |", "|---|---|---|"]
     for k, c in d["costs"].items():
         L.append(f"| {k} | {c['cases_run']} | {c['case_time_s']:.0f} |")
@@ -275,6 +387,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--every", type=int, default=3, help="window subset: every N-th structure")
     a = ap.parse_args(argv)
     times = None if a.report_only else run_all(a.every)
+    if not a.report_only:
+        times["single structures"] = single_structure(a.every)["wall_s"]
     report(times)
     print("wrote docs/line-verification.md", file=sys.stderr)
     return 0

@@ -80,7 +80,11 @@ def test_the_page_renders_every_row(lv):
                          "per-location/paper, multiple factor 1.24 (frame bump)": row},
          "windows": {"whole": {"paper": row, "fitted": row, "window": (60.0, 2.0, 2.0)}},
          "costs": {"whole-line": {"cases_run": 5, "case_time_s": 7.0}}, "times_s": {"x": 1.0}}
+    r3 = {"median": 0.88, "min": 0.5, "max": 1.3}
+    d["decomposition"] = {"n": 4, "wall_s": 54.0, "check_over_rsi1": r3, "single_over_rsi1": r3,
+                          "single_over_rsi1_vibration": r3, "check_over_single": r3}
     md = lv.render(d)
+    assert "| per-location check / single structure | 0.88 (0.50–1.30) |" in md
     assert "| -2 | 0.3 | RF001 | 0.120 | 9.5 |" in md
     assert "| per-location | paper, multiple factor 1.24 (frame bump) | 3 | 2.00 |" in md
     assert "| whole | 60 / 2 / 2 | fitted |" in md and "| whole-line | 5 | 7 |" in md
