@@ -89,16 +89,10 @@ def _cfg():
 
 def limit(name: str, member: int) -> float:
     """Smallest derailing angle of ``LADDER`` [mrad] by bisection (NaN: none up to the top)."""
-    lo, hi = -1, LADDER.size - 1
-    if not _derails((name, float(LADDER[hi]), member)):
-        return math.nan
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if _derails((name, float(LADDER[mid]), member)):
-            hi = mid
-        else:
-            lo = mid
-    return float(LADDER[hi])
+    from sweep.engine.search import first_derailing
+
+    k = first_derailing(lambda i: _derails((name, float(LADDER[i]), member)), LADDER.size)
+    return float(LADDER[k]) if k >= 0 else math.nan
 
 
 def _job(args):

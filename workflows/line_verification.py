@@ -112,16 +112,10 @@ def _single_limit(args) -> tuple[str, float]:
                      g.speed_kmh * KMH_TO_M_S)
         return bool(r.derailed)
 
-    lo, hi = -1, ladder.size - 1
-    if not derails(hi):
-        return sid, math.nan
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if derails(mid):
-            hi = mid
-        else:
-            lo = mid
-    return sid, float(ladder[hi])
+    from sweep.engine.search import first_derailing
+
+    k = first_derailing(derails, ladder.size)
+    return sid, float(ladder[k]) if k >= 0 else math.nan
 
 
 def single_structure(every: int, procs: int = 2) -> dict:

@@ -123,6 +123,23 @@ def walk_line(n: int, evaluate: Callable[[int], bool], search: str = "grid",
     return limit, _monotone(seen, limit)
 
 
+def first_derailing(derails, n: int) -> int:
+    """Lowest index of ``range(n)`` at which ``derails(i)`` is true, by bisection on a monotone
+    line (the top is run first); -1 when the top does not derail.
+
+    For workflows that walk a ladder outside the stores (the stores' lines use
+    :func:`walk_line`, which also checks monotonicity).
+
+    Examples
+    --------
+    >>> first_derailing(lambda i: i >= 7, 20), first_derailing(lambda i: False, 20)
+    (7, -1)
+    """
+    if n < 1 or not derails(n - 1):
+        return -1
+    return _bisect(derails, -1, n - 1)
+
+
 def _bisect(d, lo: int, hi: int) -> int:
     """Lowest derailing step in ``(lo, hi]`` given ``d(lo)`` safe and ``d(hi)`` derailing."""
     while hi - lo > 1:
