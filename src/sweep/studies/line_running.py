@@ -26,9 +26,10 @@ from sweep.plan import PlanSettings, StudyPlan
 from sweep.studies.base import Study, capped_t_end, check_vehicles, lines_per_chunk
 from sweep.studies.line import LineGrid, line_file, loaded_line
 
-# Measured on this 2-core machine: one case runs ~61 s of the car over the 5 km line (0.05 s of
-# kernel per simulated second with the field) plus ~0.3 s for the padded line response of a new
-# factor (cached per worker) [s]. Nominal: the chunk layout uses it (sweep.cost measures).
+# Nominal cost of one case [s] for the chunk layout (sweep.cost measures the real one): a case
+# that runs the whole 5 km line simulates ~61 s (1.5-2 s on this 2-core machine, plus ~0.3 s
+# building its inputs); the shipped line's adaptive run measured 0.95 s per case on average,
+# since derailing cases stop early.
 CASE_SECONDS = 3.0
 # keys of LineGrid that only the per-location check reads
 LOCATION_ONLY = ("offsets_s", "t_before", "t_after", "locations")
