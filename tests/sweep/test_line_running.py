@@ -170,3 +170,13 @@ def test_mode_is_checked_in_one_line(capsys, tmp_path):
     assert main(["line", "mode=walking", f"out={tmp_path}"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "mode='walking': valid values are location, running" in err
+
+
+@pytest.mark.parametrize("module", ["sweep.line.running", "sweep.engine.search"])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    res = doctest.testmod(importlib.import_module(module),
+                          optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert res.attempted > 0 and res.failed == 0
