@@ -187,38 +187,36 @@ def _screens(variants: bool = False):
     return out
 
 
-def _at_location(screen, store, lim: dict) -> float:
+def _at_location(screen, store) -> float:
     """Share of the locations' limit derailments within NEAR_M of the location itself."""
-    from sweep.report.line_running import _distance
+    from sweep.report.line_running import distance, extents
 
     if "x_derail" not in store:  # a store from before issue 19
         return math.nan
     li = np.asarray(store["limit_index"].values)  # (structure, offset)
     xd = np.asarray(store["x_derail"].values, float)
     ids = np.asarray(store["structure"].values).astype(str)
+    ext = extents(screen)
     n = at = 0
     for i, sid in enumerate(ids):
         for o in range(li.shape[1]):
             j = int(li[i, o])
             if j >= 0 and math.isfinite(xd[i, o, j]):
                 n += 1
-                at += _distance(screen, float(xd[i, o, j]), sid) <= NEAR_M
+                at += distance(ext, float(xd[i, o, j]), sid) <= NEAR_M
     return at / n if n else math.nan
 
 
 def _per_location_row(screen, store, n: int = 10) -> dict:
-    from sweep.report.line import agreement, precise_limits
+    from sweep.report.line import check_agreement, precise_limits
 
     p = precise_limits(store)
-    ids = list(np.asarray(screen["structure"].values).astype(str))
-    pos = [ids.index(s) for s in p["structure"]]
-    s_lim = np.asarray(screen["limit_scale_interp"].values, float)[pos]
-    a = agreement(p["structure"], s_lim, p["limit"], n, p["mean_over_offsets"])
+    a = check_agreement(screen, p, n)
     r = a["ratio_precise_over_screening"]
     return {"n_locations": a["n_locations"], "ratio_median": r["median"], "ratio_min": r["min"],
             "ratio_max": r["max"], "spearman": a["spearman"], "hits": len(a["hits"]),
             "n": a["n"], "share_at_weakest": len(a["hits"]) / a["n"] if a["n"] else math.nan,
-            "at_location": _at_location(screen, store, p),
+            "at_location": _at_location(screen, store),
             "weakest_precise": a["weakest_precise"], "weakest_screening": a["weakest_screening"]}
 
 

@@ -67,8 +67,8 @@ def test_at_location_counts_only_derailments_near_the_location(lv):
         {"limit_index": (("structure", "offset"), np.array([[0], [0]], np.int32)),
          "x_derail": (("structure", "offset", "scale"), np.array([[[30.0]], [[900.0]]]))},
         coords={"structure": ["A", "B"], "offset": [0.0], "scale": [0.3]})
-    assert lv._at_location(screen, store, {}) == 0.5
-    assert math.isnan(lv._at_location(screen, store.drop_vars("x_derail"), {}))
+    assert lv._at_location(screen, store) == 0.5
+    assert math.isnan(lv._at_location(screen, store.drop_vars("x_derail")))
 
 
 def test_the_page_renders_every_row(lv):

@@ -548,17 +548,13 @@ def _figures(out_dir: Path, parts: dict, limits: dict) -> list[tuple[str, str]]:
 
 def _line_verification(screen, check, running, folder: str) -> tuple[dict, tuple]:
     """The whole-line analysis and the per-location check against the screening."""
-    from sweep.report.line import agreement, precise_limits
+    from sweep.report.line import check_agreement, precise_limits
     from sweep.report.line_running import running_agreement, running_limits
 
     lim = running_limits(running, screen)
     p = precise_limits(check)
-    ids = list(np.asarray(screen["structure"].values).astype(str))
-    pos = [ids.index(x) for x in p["structure"]]
-    s_lim = np.asarray(screen["limit_scale_interp"].values, float)[pos]
     entry = {"folder": folder, "whole_line": running_agreement(screen, lim),
-             "per_location": agreement(p["structure"], s_lim, p["limit"], 10,
-                                       p["mean_over_offsets"])}
+             "per_location": check_agreement(screen, p)}
     return entry, (screen, lim, p)
 
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["agreement", "fig11", "precise_limits", "write_report"]
+__all__ = ["agreement", "check_agreement", "fig11", "precise_limits", "shade_grounds",
+           "write_report"]
 
 TYPE_COLORS = {"rigid_frame": "tab:blue", "girder": "tab:green", "overpass": "tab:red",
                "embankment": "0.6"}
@@ -95,6 +96,27 @@ def agreement(ids, screen_limit, precise_limit, n: int = 10, precise_tiebreak=No
     }
 
 
+def check_agreement(screen, precise: dict, n: int = 10) -> dict:
+    """:func:`agreement` of a running check (:func:`precise_limits`) with the screening's RSI = 1
+    crossing, the check's ties ordered by the mean over its offsets."""
+    ids = list(np.asarray(screen["structure"].values).astype(str))
+    pos = [ids.index(s) for s in precise["structure"]]
+    s_lim = np.asarray(screen["limit_scale_interp"].values, float)[pos]
+    return agreement(precise["structure"], s_lim, precise["limit"], n,
+                     precise["mean_over_offsets"])
+
+
+def shade_grounds(axes, screen) -> None:
+    """Shade each structure's extent [km] by its ground type on every axis of ``axes``."""
+    x0 = np.asarray(screen["chainage"].values) / 1000.0
+    length = np.asarray(screen["length"].values) / 1000.0
+    grounds = np.asarray(screen["ground"].values).astype(str)
+    for ax in axes:
+        for g, c in GROUND_COLORS.items():
+            for a, w in zip(x0[grounds == g], length[grounds == g], strict=True):
+                ax.axvspan(a, a + w + 0.006, color=c, lw=0, zorder=0)
+
+
 def reference_step(screen) -> int:
     """Ladder step at which the weakest location first reaches RSI >= 1 (for the stacked panel)."""
     li = np.asarray(screen["limit_index"].values)
@@ -117,10 +139,7 @@ def fig11(screen, precise: dict | None, path: str | Path, step: int | None = Non
     grounds = np.asarray(screen["ground"].values).astype(str)
     fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True,
                              gridspec_kw={"height_ratios": [1, 1, 1.3, 1.4]})
-    for ax in axes:
-        for g in GROUND_COLORS:
-            for a, w in zip(x0[grounds == g], length[grounds == g], strict=True):
-                ax.axvspan(a, a + w + 0.006, color=GROUND_COLORS[g], lw=0, zorder=0)
+    shade_grounds(axes, screen)
     ax = axes[0]
     for t, c in TYPE_COLORS.items():
         m = types == t
@@ -206,8 +225,7 @@ def write_report(out: str | Path, screen, check=None, n: int = 10, timings: dict
         pos = [ids_all.index(s) for s in precise["structure"]]
         # weakest lists: the screening's interpolated RSI = 1 crossing; the check's smallest
         # derailing step over the offsets (ties ordered by the mean over the offsets)
-        agr = agreement(precise["structure"], s_lim[pos], precise["limit"], n,
-                        precise["mean_over_offsets"])
+        agr = check_agreement(screen, precise, n)
         agr_step = agreement(precise["structure"], s_step[pos], precise["limit"], n)
         rep["agreement"] = agr
         rep["spearman_steps"] = agr_step["spearman"]

@@ -23,35 +23,40 @@ import numpy as np
 
 from sweep.report.line import _f, precise_limits
 
-__all__ = ["fig11_running", "running_agreement", "running_limits", "site_of",
-           "write_running_report"]
+__all__ = ["distance", "extents", "fig11_running", "running_agreement", "running_limits",
+           "site_of", "write_running_report"]
 
 APPROACH, EXIT = "(approach)", "(exit)"  # derailments before the first / after the last node
 NEAR_M = 100.0  # [m] "near a weak point": within this distance of its extent
 
 
-def site_of(screen, x: float) -> str:
+def extents(screen) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Ids and the start and end chainages [m] of the structures of a screening store."""
+    x0 = np.asarray(screen["chainage"].values, float)
+    return (list(np.asarray(screen["structure"].values).astype(str)), x0,
+            x0 + np.asarray(screen["length"].values, float))
+
+
+def site_of(screen, x: float, ext=None) -> str:
     """Id of the structure whose extent holds chainage ``x`` [m]; in a joint span the nearer
-    neighbour; :data:`APPROACH` / :data:`EXIT` before the line's first or after its last one."""
+    neighbour; :data:`APPROACH` / :data:`EXIT` before the line's first or after its last one.
+    ``ext``: :func:`extents` of ``screen``, when the caller has them."""
     if not math.isfinite(x):
         return ""
-    x0 = np.asarray(screen["chainage"].values, float)
-    x1 = x0 + np.asarray(screen["length"].values, float)
-    ids = np.asarray(screen["structure"].values).astype(str)
+    ids, x0, x1 = extents(screen) if ext is None else ext
     if x < x0[0]:
         return APPROACH
     if x > x1[-1]:
         return EXIT
     d = np.maximum(x0 - x, 0.0) + np.maximum(x - x1, 0.0)
-    return str(ids[int(np.argmin(d))])
+    return ids[int(np.argmin(d))]
 
 
-def _distance(screen, x: float, sid: str) -> float:
-    ids = list(np.asarray(screen["structure"].values).astype(str))
+def distance(ext, x: float, sid: str) -> float:
+    """Distance [m] of chainage ``x`` from the extent of structure ``sid`` (``ext``: :func:`extents`)."""
+    ids, x0, x1 = ext
     i = ids.index(sid)
-    a = float(screen["chainage"].values[i])
-    b = a + float(screen["length"].values[i])
-    return max(a - x, 0.0, x - b)
+    return max(float(x0[i]) - x, 0.0, x - float(x1[i]))
 
 
 def running_limits(store, screen) -> dict:
@@ -74,6 +79,7 @@ def running_limits(store, screen) -> dict:
     der = np.asarray(store["derailed"].values, bool)
     status = np.asarray(store["status"].values)
     lead = float(_grid_value(store, "lead_in", 4.0))
+    ext = extents(screen)
     lim, x, site, trec, ws = [], [], [], [], []
     for k in range(t0.size):
         j = int(li[k])
@@ -83,10 +89,11 @@ def running_limits(store, screen) -> dict:
             continue
         lim.append(float(scales[j]))
         x.append(float(xd[k, j]))
-        site.append(site_of(screen, float(xd[k, j])))
+        site.append(site_of(screen, float(xd[k, j]), ext))
         trec.append(float(t0[k]) - lead + float(td[k, j]))
         ws.append(float(wd[k, j]))
-    cases = [(float(t0[k]), float(scales[j]), float(xd[k, j]), site_of(screen, float(xd[k, j])))
+    cases = [(float(t0[k]), float(scales[j]), float(xd[k, j]),
+              site_of(screen, float(xd[k, j]), ext))
              for k, j in zip(*np.nonzero(der & (status == 1)), strict=True)]
     return {"t0": t0, "limit": np.array(lim), "x": np.array(x), "site": site,
             "t_record": np.array(trec), "wheelset": np.array(ws),
@@ -117,7 +124,8 @@ def running_agreement(screen, lim: dict, n: int = 10) -> dict:
     """
     from scipy.stats import spearmanr
 
-    ids = list(np.asarray(screen["structure"].values).astype(str))
+    ext = extents(screen)
+    ids = ext[0]
     s_lim = np.asarray(screen["limit_scale_interp"].values, float)
     rsi1 = dict(zip(ids, s_lim, strict=True))
     n = int(min(n, len(ids)))
@@ -142,7 +150,7 @@ def running_agreement(screen, lim: dict, n: int = 10) -> dict:
         if not sites_x:
             return math.nan, math.nan
         at = sum(s in top_s for s, _ in sites_x)
-        near = sum(any(s2 in rsi1 and _distance(screen, x, s2) <= NEAR_M for s2 in top_s)
+        near = sum(any(distance(ext, x, s2) <= NEAR_M for s2 in top_s)
                    for s, x in sites_x if math.isfinite(x))
         return at / len(sites_x), near / len(sites_x)
 
@@ -179,19 +187,15 @@ def fig11_running(screen, lim: dict, path: str | Path, precise: dict | None = No
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sweep.report.line import GROUND_COLORS
+    from sweep.report.line import shade_grounds
 
     x0 = np.asarray(screen["chainage"].values) / 1000.0
     length = np.asarray(screen["length"].values) / 1000.0
     xc = x0 + 0.5 * length
-    grounds = np.asarray(screen["ground"].values).astype(str)
     speed = float(screen.attrs.get("speed_kmh", 320.0)) / 3.6
     fig, axes = plt.subplots(2, 1, figsize=(11, 8), sharex=True,
                              gridspec_kw={"height_ratios": [1.4, 1]})
-    for ax in axes:
-        for g, c in GROUND_COLORS.items():
-            for a, w in zip(x0[grounds == g], length[grounds == g], strict=True):
-                ax.axvspan(a, a + w + 0.006, color=c, lw=0, zorder=0)
+    shade_grounds(axes, screen)
     ax = axes[0]
     ax.plot(xc, screen["limit_scale_interp"].values, "-", color="tab:blue", lw=1,
             label="proposed method: RSI = 1 factor")
