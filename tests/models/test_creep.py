@@ -394,3 +394,56 @@ def test_kernel_codes_match_the_names():
     out = np.zeros(3)
     creep.creep_kernel(99, CN, CA, CB, 0.0, CETA, CPHI, CMU, G, NU, creep._NO_TABLE, out)
     assert np.all(np.isnan(out))
+
+
+# --- The default law's slopes (issue 17: the wheelset's joint Newton step) --------------------
+
+
+def _jac_case(rng):
+    a = rng.uniform(2e-3, 1e-2)
+    b = a * rng.uniform(0.08, 12.0)
+    fn, mu = rng.uniform(5e3, 1e5), 0.3
+    f11, f22, f23, _ = kalker_f(a, b, G, NU)
+    mun = mu * fn
+    scale = np.array([0.25 * math.pi * f11, 0.25 * math.pi * f22, 8.0 / 3.0 * f23]) / mun
+    u = 10.0 ** rng.uniform(-2.0, 0.7, 3) * rng.choice([-1.0, 1.0], 3)
+    return (fn, a, b, f11, f22, f23), u / scale, scale, mu
+
+
+def test_default_law_slopes_are_those_of_its_interpolant():
+    """``table_forces_jac``: the same forces as ``table_forces`` bit for bit, and slopes in the
+    normalised creepages equal to central differences (step 1e-6 in u) over random inputs,
+    pure creep, spin and the knee included."""
+    tab = creep.default_table()
+    rng = np.random.default_rng(7)
+    jac = np.zeros(8)
+    worst = 0.0
+    for _ in range(400):
+        geo, xi, scale, mu = _jac_case(rng)
+        out = creep.table_forces_jac(*geo, *xi, mu, tab, jac)
+        assert out == creep.table_forces(*geo, *xi, mu, tab)
+        for k in range(3):
+            d = np.zeros(3)
+            d[k] = 1e-6 / scale[k]
+            up = creep.table_forces(*geo, *(xi + d), mu, tab)
+            dn = creep.table_forces(*geo, *(xi - d), mu, tab)
+            for q in range(2):
+                fd = (up[q] - dn[q]) / 2e-6
+                worst = max(worst, abs(fd - jac[4 * q + k]) / (mu * geo[0]))
+    assert worst < 1e-4  # of mu N per unit u (the difference's own error is ~1e-5)
+
+
+def test_default_law_slope_in_the_ellipse_shape():
+    tab = creep.default_table()
+    rng = np.random.default_rng(8)
+    jac = np.zeros(8)
+    for _ in range(200):
+        (fn, a, b, f11, f22, f23), xi, _, mu = _jac_case(rng)
+        if b / a > 9.0:  # held beyond the table: no slope
+            continue
+        creep.table_forces_jac(fn, a, b, f11, f22, f23, *xi, mu, tab, jac)
+        h = 1e-6
+        up = creep.table_forces(fn, a, b + h * a, f11, f22, f23, *xi, mu, tab)
+        dn = creep.table_forces(fn, a, b - h * a, f11, f22, f23, *xi, mu, tab)
+        for q in range(2):
+            assert abs((up[q] - dn[q]) / (2 * h) - jac[4 * q + 3]) < 1e-6 * mu * fn
