@@ -431,6 +431,34 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
 
 
 @inline_kernel
+def _store_geometry(st, r, sg, cg, xi, dz, y):
+    """The contact geometry of one wheel into its state; no normal force yet."""
+    st[W_R] = r
+    st[W_SG] = sg
+    st[W_CG] = cg
+    st[W_XI] = xi
+    st[W_DZ] = dz
+    st[W_Y] = y
+    st[W_FN] = 0.0
+    st[W_FY] = 0.0
+    st[W_COM] = math.nan
+
+
+@inline_kernel
+def _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0):
+    """The normal force, Kalker's coefficients and the spin-free creepages into the state."""
+    st[W_FN] = fn
+    st[W_F11] = f11
+    st[W_F22] = f22
+    st[W_F23] = f23
+    st[W_F33] = f33
+    st[W_XIX0] = xix0
+    st[W_XIY] = xiy
+    st[W_SGW] = sgw
+    st[W_SPIN0] = spin0
+
+
+@inline_kernel
 def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l, v_eta0,
                 psidot, omega, y, y_old, inv_dt, inv_v, st, ctab):
     """Contact state at rail deflection ``y``; see :func:`rail_solve` for the symbols.
@@ -464,15 +492,7 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
     xi = table_value(tab, ia, ib, fa, i, f, T_XI)
     dz = cp[C_DZ0] + zeta - cp[C_Z0] - z_o
     dn = dz * cg
-    st[W_R] = r
-    st[W_SG] = sg
-    st[W_CG] = cg
-    st[W_XI] = xi
-    st[W_DZ] = dz
-    st[W_Y] = y
-    st[W_FN] = 0.0
-    st[W_FY] = 0.0
-    st[W_COM] = math.nan
+    _store_geometry(st, r, sg, cg, xi, dz, y)
     if dn <= 0.0:
         return kt * y, kt
     inv_g = 1.0 / table_value(tab, ia, ib, fa, i, f, T_G)
@@ -517,15 +537,7 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
         st[W_CMZ] = mz
         st[W_COM] = omega
     st[W_FY] = fy
-    st[W_FN] = fn
-    st[W_F11] = f11
-    st[W_F22] = f22
-    st[W_F23] = f23
-    st[W_F33] = f33
-    st[W_XIX0] = xix0
-    st[W_XIY] = xiy
-    st[W_SGW] = sgw
-    st[W_SPIN0] = spin0
+    _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0)
     lat = -fn * sg + fy * cg
     h = kt * y + lat
     # dh/dy = kt + d(N sin gamma)/d e_c - d(T_y cos gamma)/d e_c + (rail-velocity terms)/dt,
@@ -598,15 +610,7 @@ def wheel_eval_jac(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w,
     r_y = dy * _cell_slope(tab, ia, ib, fa, i, T_R)
     dz = cp[C_DZ0] + zeta - cp[C_Z0] - z_o
     dn = dz * cg
-    st[W_R] = r
-    st[W_SG] = sg
-    st[W_CG] = cg
-    st[W_XI] = xi
-    st[W_DZ] = dz
-    st[W_Y] = y
-    st[W_FN] = 0.0
-    st[W_FY] = 0.0
-    st[W_COM] = math.nan
+    _store_geometry(st, r, sg, cg, xi, dz, y)
     st[W_LAW] = cp[C_LAW]
     _store_forces(st, 0.0, 0.0, 0.0)
     if dn <= 0.0:
@@ -676,15 +680,7 @@ def wheel_eval_jac(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w,
     ty_y = ty * m_rel + jac[4] * ux_y + jac[5] * uy_y + jac[6] * us_y + jac[7] * rho_y
     tx_om = jac[0] * ux_om + jac[2] * us_om
     ty_om = jac[4] * ux_om + jac[6] * us_om
-    st[W_FN] = fn
-    st[W_F11] = f11
-    st[W_F22] = f22
-    st[W_F23] = f23
-    st[W_F33] = f33
-    st[W_XIX0] = xix0
-    st[W_XIY] = xiy
-    st[W_SGW] = sgw
-    st[W_SPIN0] = spin0
+    _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0)
     st[W_A] = a
     st[W_B] = b
     st[W_FY] = ty

@@ -520,6 +520,60 @@ def _catmull_rom(w):
 
 
 @inline_kernel
+def _table_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu):
+    """The default law's normalised creepages, reduced by the table's symmetries.
+
+    Returns ``(mu N, u_x, u_y, u_s, sgx, sgy, rho, rho_t, kappa, v_s, r_t, r)``: ``u_x >= 0``
+    and ``u_s >= 0`` after the flips ``sgx``, ``sgy`` (reflection y -> -y flips ``(u_y, u_s)``
+    and ``F_y``, ``M_z``; reversing all creepages flips ``u_x`` and ``F_x``), ``rho = b/a`` and
+    its value held at the table's end, ``kappa(rho_t)``, ``v_s = kappa u_s``, the translational
+    magnitude ``r_t`` and the table's magnitude ``r``.
+    """
+    mun = mu * normal_force
+    ux = 0.25 * math.pi * f11 * xi_x / mun
+    uy = 0.25 * math.pi * f22 * xi_y / mun
+    us = 8.0 / 3.0 * f23 * phi / mun
+    sgy = 1.0
+    if us < 0.0:  # reflection y -> -y: (uy, us) -> -(uy, us); F_y, M_z change sign
+        us = -us
+        uy = -uy
+        sgy = -1.0
+    sgx = 1.0
+    if ux < 0.0:  # with the reversal of all creepages: ux -> -ux; F_x changes sign
+        ux = -ux
+        sgx = -1.0
+    rho = b / a
+    rho_t = min(rho, TAB_ZMAX / (1.0 - TAB_ZMAX))
+    kap = _tab_kappa(rho_t)
+    vs = kap * us
+    rt = math.sqrt(ux * ux + uy * uy)
+    r = math.sqrt(rt * rt + vs * vs)
+    return mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r
+
+
+@inline_kernel
+def _is_table(table):
+    return table.shape[0] >= 2 and table.shape[1] >= 2 and table.shape[2] >= 4 and table.shape[3] >= 4
+
+
+@inline_kernel
+def _table_cell(table, rho_t, r, rt, vs, ux, uy):
+    """Cell ``(i0, i1, i2, i3)`` of the table and the fractions ``(w0, w1, w_th, w_be)`` in it
+    (the azimuth's fraction not yet clamped to [0, 1])."""
+    nz, nt = table.shape[0], table.shape[1]
+    nth, nb = table.shape[2] - 2, table.shape[3] - 2
+    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
+    ut = r / (1.0 + r) * (nt - 1)
+    uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)
+    ub = (math.atan2(uy, ux) / math.pi + 0.5) * (nb - 1)
+    i0 = min(int(uz), nz - 2)
+    i1 = min(int(ut), nt - 2)
+    i2 = min(int(uth), nth - 2)
+    i3 = min(max(int(ub), 0), nb - 2)
+    return i0, i1, i2, i3, uz - i0, ut - i1, uth - i2, ub - i3
+
+
+@inline_kernel
 def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
     """The ``"default"`` law: FASTSIM (elliptic bound, Kalker's flexibilities) from ``table``.
 
@@ -541,42 +595,15 @@ def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
     """
     if normal_force <= 0.0 or mu <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
-    mun = mu * normal_force
-    ux = 0.25 * math.pi * f11 * xi_x / mun
-    uy = 0.25 * math.pi * f22 * xi_y / mun
-    us = 8.0 / 3.0 * f23 * phi / mun
-    sgy = 1.0
-    if us < 0.0:  # reflection y -> -y: (uy, us) -> -(uy, us); F_y, M_z change sign
-        us = -us
-        uy = -uy
-        sgy = -1.0
-    sgx = 1.0
-    if ux < 0.0:  # with the reversal of all creepages: ux -> -ux; F_x changes sign
-        ux = -ux
-        sgx = -1.0
-    rho = b / a
-    rho_t = min(rho, TAB_ZMAX / (1.0 - TAB_ZMAX))
-    vs = _tab_kappa(rho_t) * us
-    rt = math.sqrt(ux * ux + uy * uy)
-    r = math.sqrt(rt * rt + vs * vs)
+    mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r = _table_inputs(
+        normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu)
     if r <= 0.0:
         return 0.0, 0.0, 0.0
-    nz, nt = table.shape[0], table.shape[1]
-    nth, nb = table.shape[2] - 2, table.shape[3] - 2
-    if nz < 2 or nt < 2 or nth < 2 or nb < 2:  # not default_table() (e.g. NO_CREEP_TABLE): loud
+    if not _is_table(table):  # not default_table() (e.g. NO_CREEP_TABLE): loud
         return math.nan, math.nan, math.nan
-    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
-    ut = r / (1.0 + r) * (nt - 1)
-    uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)
-    ub = (math.atan2(uy, ux) / math.pi + 0.5) * (nb - 1)
-    i0 = min(int(uz), nz - 2)
-    i1 = min(int(ut), nt - 2)
-    i2 = min(int(uth), nth - 2)
-    i3 = min(max(int(ub), 0), nb - 2)
-    w0 = uz - i0
-    w1 = ut - i1
-    wth = _catmull_rom(uth - i2)
-    wbe = _catmull_rom(min(max(ub - i3, 0.0), 1.0))
+    i0, i1, i2, i3, w0, w1, uth_f, wb = _table_cell(table, rho_t, r, rt, vs, ux, uy)
+    wth = _catmull_rom(uth_f)
+    wbe = _catmull_rom(min(max(wb, 0.0), 1.0))
     o0 = o1 = o2 = o3 = 0.0
     for c0 in range(2):  # separable sums: the azimuth, the polar angle, the linear axes
         v0 = w0 if c0 else 1.0 - w0
@@ -648,45 +675,18 @@ def table_forces_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, tab
         jac[k] = 0.0
     if normal_force <= 0.0 or mu <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
-    mun = mu * normal_force
-    ux = 0.25 * math.pi * f11 * xi_x / mun
-    uy = 0.25 * math.pi * f22 * xi_y / mun
-    us = 8.0 / 3.0 * f23 * phi / mun
-    sgy = 1.0
-    if us < 0.0:
-        us = -us
-        uy = -uy
-        sgy = -1.0
-    sgx = 1.0
-    if ux < 0.0:
-        ux = -ux
-        sgx = -1.0
-    rho = b / a
-    rho_max = TAB_ZMAX / (1.0 - TAB_ZMAX)
-    rho_t = min(rho, rho_max)
-    kap = _tab_kappa(rho_t)
-    vs = kap * us
-    rt = math.sqrt(ux * ux + uy * uy)
-    r = math.sqrt(rt * rt + vs * vs)
+    mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r = _table_inputs(
+        normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu)
     if r <= 0.0:
         return 0.0, 0.0, 0.0
+    if not _is_table(table):
+        return math.nan, math.nan, math.nan
     nz, nt = table.shape[0], table.shape[1]
     nth, nb = table.shape[2] - 2, table.shape[3] - 2
-    if nz < 2 or nt < 2 or nth < 2 or nb < 2:
-        return math.nan, math.nan, math.nan
-    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
-    ut = r / (1.0 + r) * (nt - 1)
-    uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)
-    ub = (math.atan2(uy, ux) / math.pi + 0.5) * (nb - 1)
-    i0 = min(int(uz), nz - 2)
-    i1 = min(int(ut), nt - 2)
-    i2 = min(int(uth), nth - 2)
-    i3 = min(max(int(ub), 0), nb - 2)
-    w0 = uz - i0
-    w1 = ut - i1
-    wth = _catmull_rom(uth - i2)
-    dth = _catmull_rom_slope(uth - i2)
-    wb = ub - i3
+    rho_max = TAB_ZMAX / (1.0 - TAB_ZMAX)
+    i0, i1, i2, i3, w0, w1, uth_f, wb = _table_cell(table, rho_t, r, rt, vs, ux, uy)
+    wth = _catmull_rom(uth_f)
+    dth = _catmull_rom_slope(uth_f)
     wbe = _catmull_rom(min(max(wb, 0.0), 1.0))
     dbe = _catmull_rom_slope(min(max(wb, 0.0), 1.0))
     if wb < 0.0 or wb > 1.0:  # held beyond the grid
