@@ -33,9 +33,7 @@ penetration is ``dn = dz cos gamma`` and
 
 The rail spring balances the wheel's outward force on the rail,
 ``k_t y_r = N sin gamma - T_y cos gamma``; ``y_r`` is solved each step to ``RAIL_TOL`` newtons
-by a bracketed Newton iteration started from the extrapolated last values (for the ``default``
-creep law the time loop solves both rails and the axle spin of a wheelset together instead, with
-the exact slopes of :func:`wheel_eval_jac`: :func:`models.simulate._wheelset_joint`; the Hertz contact is
+by a bracketed Newton iteration started from the extrapolated last values (the Hertz contact is
 ~30 times stiffer than ``k_t``, so the pair acts as the rail-tilting spring in series with a
 nearly rigid contact once the flange touches: the "flange force" of Tokunaga et al. 2021 [R1] §2.1).
 Where the rigid contact point jumps (two-point contact: for a throat fillet tighter than the
@@ -90,7 +88,6 @@ from models.creep import (
     fastsim_forces,
     polach_forces,
     table_forces,
-    table_forces_jac,
 )
 from models.wheel_rail import (
     T_A1,
@@ -207,10 +204,7 @@ SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force
 # which spin_balance's first iterate reuses; W_COM is NaN when there are none)
 (W_FN, W_F11, W_F22, W_F23, W_F33, W_XIX0, W_XIY, W_SGW, W_SPIN0, W_R, W_SG, W_CG, W_XI,
  W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CMZ, W_COM) = range(25)
-W_JAC = 25  # 8 slots: the default law's slopes (wheel_eval_jac's scratch)
-# wheel_eval_jac's results, kept for the joint step of the wheelset (models.simulate._forces)
-W_H, W_HY, W_HOM, W_TXY, W_TXOM, W_RY, W_YPP = range(33, 40)
-N_WSTATE = 40
+N_WSTATE = 25
 
 
 @inline_kernel
@@ -431,34 +425,6 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
 
 
 @inline_kernel
-def _store_geometry(st, r, sg, cg, xi, dz, y):
-    """The contact geometry of one wheel into its state; no normal force yet."""
-    st[W_R] = r
-    st[W_SG] = sg
-    st[W_CG] = cg
-    st[W_XI] = xi
-    st[W_DZ] = dz
-    st[W_Y] = y
-    st[W_FN] = 0.0
-    st[W_FY] = 0.0
-    st[W_COM] = math.nan
-
-
-@inline_kernel
-def _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0):
-    """The normal force, Kalker's coefficients and the spin-free creepages into the state."""
-    st[W_FN] = fn
-    st[W_F11] = f11
-    st[W_F22] = f22
-    st[W_F23] = f23
-    st[W_F33] = f33
-    st[W_XIX0] = xix0
-    st[W_XIY] = xiy
-    st[W_SGW] = sgw
-    st[W_SPIN0] = spin0
-
-
-@inline_kernel
 def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l, v_eta0,
                 psidot, omega, y, y_old, inv_dt, inv_v, st, ctab):
     """Contact state at rail deflection ``y``; see :func:`rail_solve` for the symbols.
@@ -492,7 +458,15 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
     xi = table_value(tab, ia, ib, fa, i, f, T_XI)
     dz = cp[C_DZ0] + zeta - cp[C_Z0] - z_o
     dn = dz * cg
-    _store_geometry(st, r, sg, cg, xi, dz, y)
+    st[W_R] = r
+    st[W_SG] = sg
+    st[W_CG] = cg
+    st[W_XI] = xi
+    st[W_DZ] = dz
+    st[W_Y] = y
+    st[W_FN] = 0.0
+    st[W_FY] = 0.0
+    st[W_COM] = math.nan
     if dn <= 0.0:
         return kt * y, kt
     inv_g = 1.0 / table_value(tab, ia, ib, fa, i, f, T_G)
@@ -537,7 +511,15 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
         st[W_CMZ] = mz
         st[W_COM] = omega
     st[W_FY] = fy
-    _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0)
+    st[W_FN] = fn
+    st[W_F11] = f11
+    st[W_F22] = f22
+    st[W_F23] = f23
+    st[W_F33] = f33
+    st[W_XIX0] = xix0
+    st[W_XIY] = xiy
+    st[W_SGW] = sgw
+    st[W_SPIN0] = spin0
     lat = -fn * sg + fy * cg
     h = kt * y + lat
     # dh/dy = kt + d(N sin gamma)/d e_c - d(T_y cos gamma)/d e_c + (rail-velocity terms)/dt,
@@ -551,148 +533,6 @@ def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zd
     if dh < 0.1 * kt:  # falling sin(gamma) (flange tip) can make h non-monotone: keep steps finite
         dh = 0.1 * kt
     return h, dh
-
-
-@inline_kernel
-def _cell_slope(tab, ia, ib, fa, i, c):
-    """Change of column ``c`` across offset cell ``i`` (roll-blended), per cell."""
-    ga = 1.0 - fa
-    return (ga * (tab[ia, i + 1, c] - tab[ia, i, c]) + fa * (tab[ib, i + 1, c] - tab[ib, i, c]))
-
-
-@inline_kernel
-def wheel_eval_jac(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l,
-                   v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st, ctab, jac):
-    """Contact state at rail deflection ``y`` and axle spin ``omega`` with the exact slopes.
-
-    For the default law (:func:`models.creep.table_forces_jac`); symbols as :func:`rail_solve`.
-    Fills ``st`` like :func:`_wheel_eval` (and its ``W_TX``, ``W_TY``, ``W_MZ``, as
-    :func:`spin_update` at ``omega``) and returns ``(h, h_y, h_om, t_x, tx_y, tx_om, r, r_y)``:
-    the rail residual ``k_t y - (N sin gamma - T_y cos gamma)`` [N] and its derivatives in ``y``
-    [N/m] and ``omega`` [N m], the forward creep force [N] and its derivatives, and the rolling
-    radius [m] and its slope [1]. Inside one offset cell every table column is linear in ``e``,
-    so the slopes are those of the model (the creep law's through its interpolant); they drive
-    the joint Newton step of a wheelset (:func:`models.simulate._wheelset_joint`).
-
-    Examples
-    --------
-    The centred wheel at rest carries its load; the residual rises with the rail deflection
-    (the rail spring plus the contact), and a faster axle pulls the wheel forward (``T_x``
-    grows with the spin):
-
-    >>> from models.contact_geometry import contact_table_2d
-    >>> p = WheelRailParams(table_step=1e-3, roll_range=0.0)
-    >>> tab = contact_table_2d(p)
-    >>> y0, dz0, zeta0, r_s = static_contact(p, 56e3)
-    >>> cp = contact_arrays(p, dz0, zeta0, y0, r_s)
-    >>> st = np.zeros(N_WSTATE)
-    >>> ia, ib, fa = roll_cell(tab.a0, 0.0, tab.data.shape[0], 0.0)
-    >>> h, h_y, h_om, tx, tx_y, tx_om, r, r_y = wheel_eval_jac(
-    ...     cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
-    ...     0.0, 0.0, 1.0 / r_s, y0, y0, 1.0 / 5e-4, 1.0 / 70.0, st, creep_table(p),
-    ...     st[W_JAC:W_JAC + 8])
-    >>> bool(abs(h) <= RAIL_TOL), bool(h_y > p.rail_tilt_stiffness), bool(tx_om > 0.0)
-    (True, True, True)
-    """
-    kt = cp[C_KT]
-    n = tab.shape[1]
-    i, f, flat = offset_cell((e_w - y - e0) * inv_de, n)
-    # d/dy = -inv_de d/df inside the cell (held end rows: no slope)
-    dy = 0.0 if flat else -inv_de
-    zeta = table_value(tab, ia, ib, fa, i, f, T_ZETA)
-    sg = table_value(tab, ia, ib, fa, i, f, T_SIN)
-    cg = table_value(tab, ia, ib, fa, i, f, T_COS)
-    r = table_value(tab, ia, ib, fa, i, f, T_R)
-    xi = table_value(tab, ia, ib, fa, i, f, T_XI)
-    zeta_y = dy * _cell_slope(tab, ia, ib, fa, i, T_ZETA)
-    sg_y = dy * _cell_slope(tab, ia, ib, fa, i, T_SIN)
-    cg_y = dy * _cell_slope(tab, ia, ib, fa, i, T_COS)
-    r_y = dy * _cell_slope(tab, ia, ib, fa, i, T_R)
-    dz = cp[C_DZ0] + zeta - cp[C_Z0] - z_o
-    dn = dz * cg
-    _store_geometry(st, r, sg, cg, xi, dz, y)
-    st[W_LAW] = cp[C_LAW]
-    _store_forces(st, 0.0, 0.0, 0.0)
-    if dn <= 0.0:
-        return kt * y, kt, 0.0, 0.0, 0.0, 0.0, r, r_y
-    g = table_value(tab, ia, ib, fa, i, f, T_G)
-    inv_g = 1.0 / g
-    x = dn * inv_g  # N_el^(2/3)
-    sx = math.sqrt(x)
-    fel = x * sx
-    ydot = (y - y_old) * inv_dt
-    tg = table_value(tab, ia, ib, fa, i, f, T_TAN)
-    vrel = tg * (edot_w - ydot) - zdot_l
-    fn = fel + cp[C_CN] * vrel * cg
-    if fn <= 0.0:
-        return kt * y, kt, 0.0, 0.0, 0.0, 0.0, r, r_y
-    dn_y = zeta_y * cg + dz * cg_y
-    x_y = (dn_y - x * dy * _cell_slope(tab, ia, ib, fa, i, T_G)) * inv_g
-    fel_y = 1.5 * sx * x_y
-    tg_y = dy * _cell_slope(tab, ia, ib, fa, i, T_TAN)
-    fn_y = fel_y + cp[C_CN] * ((tg_y * (edot_w - ydot) - tg * inv_dt) * cg + vrel * cg_y)
-    k11 = table_value(tab, ia, ib, fa, i, f, T_K11)
-    k22 = table_value(tab, ia, ib, fa, i, f, T_K22)
-    k23 = table_value(tab, ia, ib, fa, i, f, T_K23)
-    f11 = k11 * x
-    f22 = k22 * x
-    f23 = k23 * fel
-    f33 = table_value(tab, ia, ib, fa, i, f, T_K33) * x * x
-    f11_y = dy * _cell_slope(tab, ia, ib, fa, i, T_K11) * x + k11 * x_y
-    f22_y = dy * _cell_slope(tab, ia, ib, fa, i, T_K22) * x + k22 * x_y
-    f23_y = dy * _cell_slope(tab, ia, ib, fa, i, T_K23) * fel + k23 * fel_y
-    a1 = table_value(tab, ia, ib, fa, i, f, T_A1)
-    b1 = table_value(tab, ia, ib, fa, i, f, T_B1)
-    a = a1 * sx
-    b = b1 * sx
-    rho_y = 0.0
-    if a1 > 0.0:
-        rho_y = dy * (_cell_slope(tab, ia, ib, fa, i, T_B1) * a1
-                      - b1 * _cell_slope(tab, ia, ib, fa, i, T_A1)) / (a1 * a1)
-    xi_y_ = dy * _cell_slope(tab, ia, ib, fa, i, T_XI)
-    yc = s * (cp[C_B0] + xi)
-    xix0 = 1.0 - yc * psidot * inv_v
-    xiy = ((v_eta0 - ydot) * cg + zdot_l * sg) * inv_v
-    sgw = sg * ca - cg * sa
-    spin0 = s * psidot * cg * inv_v
-    phi = spin0 - omega * sgw
-    xix = xix0 - r * omega
-    mu = cp[C_MU]
-    mun = mu * fn
-    tx, ty, mz = table_forces_jac(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, ctab, jac)
-    # creepage slopes
-    xix_y = -s * xi_y_ * psidot * inv_v - r_y * omega
-    xiy_y = ((v_eta0 - ydot) * cg_y - inv_dt * cg + zdot_l * sg_y) * inv_v
-    phi_y = s * psidot * cg_y * inv_v - omega * (sg_y * ca - cg_y * sa)
-    mun_y = mu * fn_y
-    c1 = 0.25 * math.pi / mun
-    c3 = 8.0 / 3.0 / mun
-    ux = c1 * f11 * xix
-    uy = c1 * f22 * xiy
-    us = c3 * f23 * phi
-    m_rel = mun_y / mun
-    ux_y = c1 * (f11_y * xix + f11 * xix_y) - ux * m_rel
-    uy_y = c1 * (f22_y * xiy + f22 * xiy_y) - uy * m_rel
-    us_y = c3 * (f23_y * phi + f23 * phi_y) - us * m_rel
-    ux_om = -c1 * f11 * r
-    us_om = -c3 * f23 * sgw
-    tx_y = tx * m_rel + jac[0] * ux_y + jac[1] * uy_y + jac[2] * us_y + jac[3] * rho_y
-    ty_y = ty * m_rel + jac[4] * ux_y + jac[5] * uy_y + jac[6] * us_y + jac[7] * rho_y
-    tx_om = jac[0] * ux_om + jac[2] * us_om
-    ty_om = jac[4] * ux_om + jac[6] * us_om
-    _store_contact(st, fn, f11, f22, f23, f33, xix0, xiy, sgw, spin0)
-    st[W_A] = a
-    st[W_B] = b
-    st[W_FY] = ty
-    st[W_CTX] = tx
-    st[W_CMZ] = mz
-    st[W_COM] = omega
-    _store_forces(st, tx, ty, mz)
-    lat = -fn * sg + ty * cg
-    h = kt * y + lat  # as _wheel_eval, bit for bit
-    h_y = kt - fn_y * sg - fn * sg_y + ty_y * cg + ty * cg_y
-    h_om = ty_om * cg
-    return h, h_y, h_om, tx, tx_y, tx_om, r, r_y
 
 
 @inline_kernel

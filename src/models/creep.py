@@ -520,60 +520,6 @@ def _catmull_rom(w):
 
 
 @inline_kernel
-def _table_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu):
-    """The default law's normalised creepages, reduced by the table's symmetries.
-
-    Returns ``(mu N, u_x, u_y, u_s, sgx, sgy, rho, rho_t, kappa, v_s, r_t, r)``: ``u_x >= 0``
-    and ``u_s >= 0`` after the flips ``sgx``, ``sgy`` (reflection y -> -y flips ``(u_y, u_s)``
-    and ``F_y``, ``M_z``; reversing all creepages flips ``u_x`` and ``F_x``), ``rho = b/a`` and
-    its value held at the table's end, ``kappa(rho_t)``, ``v_s = kappa u_s``, the translational
-    magnitude ``r_t`` and the table's magnitude ``r``.
-    """
-    mun = mu * normal_force
-    ux = 0.25 * math.pi * f11 * xi_x / mun
-    uy = 0.25 * math.pi * f22 * xi_y / mun
-    us = 8.0 / 3.0 * f23 * phi / mun
-    sgy = 1.0
-    if us < 0.0:  # reflection y -> -y: (uy, us) -> -(uy, us); F_y, M_z change sign
-        us = -us
-        uy = -uy
-        sgy = -1.0
-    sgx = 1.0
-    if ux < 0.0:  # with the reversal of all creepages: ux -> -ux; F_x changes sign
-        ux = -ux
-        sgx = -1.0
-    rho = b / a
-    rho_t = min(rho, TAB_ZMAX / (1.0 - TAB_ZMAX))
-    kap = _tab_kappa(rho_t)
-    vs = kap * us
-    rt = math.sqrt(ux * ux + uy * uy)
-    r = math.sqrt(rt * rt + vs * vs)
-    return mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r
-
-
-@inline_kernel
-def _is_table(table):
-    return table.shape[0] >= 2 and table.shape[1] >= 2 and table.shape[2] >= 4 and table.shape[3] >= 4
-
-
-@inline_kernel
-def _table_cell(table, rho_t, r, rt, vs, ux, uy):
-    """Cell ``(i0, i1, i2, i3)`` of the table and the fractions ``(w0, w1, w_th, w_be)`` in it
-    (the azimuth's fraction not yet clamped to [0, 1])."""
-    nz, nt = table.shape[0], table.shape[1]
-    nth, nb = table.shape[2] - 2, table.shape[3] - 2
-    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
-    ut = r / (1.0 + r) * (nt - 1)
-    uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)
-    ub = (math.atan2(uy, ux) / math.pi + 0.5) * (nb - 1)
-    i0 = min(int(uz), nz - 2)
-    i1 = min(int(ut), nt - 2)
-    i2 = min(int(uth), nth - 2)
-    i3 = min(max(int(ub), 0), nb - 2)
-    return i0, i1, i2, i3, uz - i0, ut - i1, uth - i2, ub - i3
-
-
-@inline_kernel
 def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
     """The ``"default"`` law: FASTSIM (elliptic bound, Kalker's flexibilities) from ``table``.
 
@@ -595,201 +541,62 @@ def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
     """
     if normal_force <= 0.0 or mu <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0, 0.0
-    mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r = _table_inputs(
-        normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu)
+    mun = mu * normal_force
+    ux = 0.25 * math.pi * f11 * xi_x / mun
+    uy = 0.25 * math.pi * f22 * xi_y / mun
+    us = 8.0 / 3.0 * f23 * phi / mun
+    sgy = 1.0
+    if us < 0.0:  # reflection y -> -y: (uy, us) -> -(uy, us); F_y, M_z change sign
+        us = -us
+        uy = -uy
+        sgy = -1.0
+    sgx = 1.0
+    if ux < 0.0:  # with the reversal of all creepages: ux -> -ux; F_x changes sign
+        ux = -ux
+        sgx = -1.0
+    rho = b / a
+    rho_t = min(rho, TAB_ZMAX / (1.0 - TAB_ZMAX))
+    vs = _tab_kappa(rho_t) * us
+    rt = math.sqrt(ux * ux + uy * uy)
+    r = math.sqrt(rt * rt + vs * vs)
     if r <= 0.0:
         return 0.0, 0.0, 0.0
-    if not _is_table(table):  # not default_table() (e.g. NO_CREEP_TABLE): loud
+    nz, nt = table.shape[0], table.shape[1]
+    nth, nb = table.shape[2] - 2, table.shape[3] - 2
+    if nz < 2 or nt < 2 or nth < 2 or nb < 2:  # not default_table() (e.g. NO_CREEP_TABLE): loud
         return math.nan, math.nan, math.nan
-    i0, i1, i2, i3, w0, w1, uth_f, wb = _table_cell(table, rho_t, r, rt, vs, ux, uy)
-    wth = _catmull_rom(uth_f)
-    wbe = _catmull_rom(min(max(wb, 0.0), 1.0))
-    o0 = o1 = o2 = o3 = 0.0
-    for c0 in range(2):  # separable sums: the azimuth, the polar angle, the linear axes
+    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
+    ut = r / (1.0 + r) * (nt - 1)
+    uth = math.atan2(rt, vs) / (0.5 * math.pi) * (nth - 1)
+    ub = (math.atan2(uy, ux) / math.pi + 0.5) * (nb - 1)
+    i0 = min(int(uz), nz - 2)
+    i1 = min(int(ut), nt - 2)
+    i2 = min(int(uth), nth - 2)
+    i3 = min(max(int(ub), 0), nb - 2)
+    w0 = uz - i0
+    w1 = ut - i1
+    wth = _catmull_rom(uth - i2)
+    wbe = _catmull_rom(min(max(ub - i3, 0.0), 1.0))
+    o0 = 0.0
+    o1 = 0.0
+    o2 = 0.0
+    o3 = 0.0
+    for c0 in range(2):
         v0 = w0 if c0 else 1.0 - w0
         for c1 in range(2):
-            k0, k1 = i0 + c0, i1 + c1
-            a0 = a1 = a2 = a3 = 0.0
+            v1 = v0 * (w1 if c1 else 1.0 - w1)
             for c2 in range(4):
-                k2 = i2 + c2
-                s0 = s1 = s2 = s3 = 0.0
+                v2 = v1 * wth[c2]
                 for c3 in range(4):
-                    k3 = i3 + c3
-                    wv = wbe[c3]
-                    s0 += wv * table[k0, k1, k2, k3, 0]
-                    s1 += wv * table[k0, k1, k2, k3, 1]
-                    s2 += wv * table[k0, k1, k2, k3, 2]
-                    s3 += wv * table[k0, k1, k2, k3, 3]
-                wt_ = wth[c2]
-                a0 += wt_ * s0
-                a1 += wt_ * s1
-                a2 += wt_ * s2
-                a3 += wt_ * s3
-            v = v0 * (w1 if c1 else 1.0 - w1)
-            o0 += v * a0
-            o1 += v * a1
-            o2 += v * a2
-            o3 += v * a3
+                    v = v2 * wbe[c3]
+                    k0, k1, k2, k3 = i0 + c0, i1 + c1, i2 + c2, i3 + c3
+                    o0 += v * table[k0, k1, k2, k3, 0]
+                    o1 += v * table[k0, k1, k2, k3, 1]
+                    o2 += v * table[k0, k1, k2, k3, 2]
+                    o3 += v * table[k0, k1, k2, k3, 3]
     tt = r / (1.0 + r)
     mz = mun * tt * (a * o2 - b * rho * o3)
     return sgx * mun * tt * o0, sgy * mun * tt * o1, sgy * mz
-
-
-@inline_kernel
-def _catmull_rom_slope(w):
-    """d/dw of :func:`_catmull_rom`'s four weights."""
-    w2 = w * w
-    return (0.5 * (-3.0 * w2 + 4.0 * w - 1.0), 0.5 * (9.0 * w2 - 10.0 * w),
-            0.5 * (-9.0 * w2 + 8.0 * w + 1.0), 0.5 * (3.0 * w2 - 2.0 * w))
-
-
-@inline_kernel
-def table_forces_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table, jac):
-    """:func:`table_forces` and the slopes of its ``F_x``, ``F_y`` (issue 17: one Newton step).
-
-    Returns ``(F_x, F_y, M_z)`` as :func:`table_forces` (the same interpolant, summed in
-    another order: equal to round-off) and fills ``jac[0:8]`` with the derivatives of the interpolant in
-    the normalised creepages ``u_x = (pi/4) f11 xi_x/(mu N)``, ``u_y = (pi/4) f22 xi_y/(mu N)``,
-    ``u_s = (8/3) f23 phi/(mu N)`` and in ``rho = b/a``, all at fixed ``mu N``:
-    ``dF_x/d(u_x, u_y, u_s, rho)``, then ``dF_y/d(u_x, u_y, u_s, rho)`` [N]. The interpolant is
-    linear in ``rho`` and the magnitude and Catmull-Rom cubic in the angles; its slope is that
-    of the piecewise polynomial (one-sided at a node of the linear axes). ``M_z`` has no slope
-    here (the time loop carries it from the evaluation).
-
-    Examples
-    --------
-    The slope against a central difference of :func:`table_forces`:
-
-    >>> f11, f22, f23, f33 = kalker_f(8e-3, 4e-3, 8.2e10, 0.28)
-    >>> jac = np.zeros(8)
-    >>> args = (82e3, 8e-3, 4e-3, f11, f22, f23)
-    >>> fx, fy, mz = table_forces_jac(*args, 1e-4, -6e-4, 0.6, 0.3, default_table(), jac)
-    >>> mun = 0.3 * 82e3
-    >>> h = 1e-6 * mun / (8.0 / 3.0 * f23)  # d u_s = 1e-6
-    >>> up = table_forces(*args, 1e-4, -6e-4, 0.6 + h, 0.3, default_table())[1]
-    >>> dn = table_forces(*args, 1e-4, -6e-4, 0.6 - h, 0.3, default_table())[1]
-    >>> round(float((up - dn) / 2e-6 / jac[6]), 4)
-    1.0
-    """
-    for k in range(8):
-        jac[k] = 0.0
-    if normal_force <= 0.0 or mu <= 0.0 or a <= 0.0 or b <= 0.0:
-        return 0.0, 0.0, 0.0
-    mun, ux, uy, us, sgx, sgy, rho, rho_t, kap, vs, rt, r = _table_inputs(
-        normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu)
-    if r <= 0.0:
-        return 0.0, 0.0, 0.0
-    if not _is_table(table):
-        return math.nan, math.nan, math.nan
-    nz, nt = table.shape[0], table.shape[1]
-    nth, nb = table.shape[2] - 2, table.shape[3] - 2
-    rho_max = TAB_ZMAX / (1.0 - TAB_ZMAX)
-    i0, i1, i2, i3, w0, w1, uth_f, wb = _table_cell(table, rho_t, r, rt, vs, ux, uy)
-    wth = _catmull_rom(uth_f)
-    dth = _catmull_rom_slope(uth_f)
-    wbe = _catmull_rom(min(max(wb, 0.0), 1.0))
-    dbe = _catmull_rom_slope(min(max(wb, 0.0), 1.0))
-    if wb < 0.0 or wb > 1.0:  # held beyond the grid
-        dbe = (0.0, 0.0, 0.0, 0.0)
-    o0 = o1 = o2 = o3 = 0.0
-    # slopes of o0, o1 in the four table coordinates (z, t, th, be); separable sums: the
-    # azimuth first (values and slopes), then the polar angle, then the two linear axes
-    z0 = z1 = t0 = t1 = h0 = h1 = e0 = e1 = 0.0
-    for c0 in range(2):
-        v0 = w0 if c0 else 1.0 - w0
-        d0 = 1.0 if c0 else -1.0
-        for c1 in range(2):
-            k0, k1 = i0 + c0, i1 + c1
-            a0 = a1 = a2 = a3 = 0.0  # sum over th, be of the values
-            g0 = g1 = 0.0  # d/d th
-            b0 = b1 = 0.0  # d/d be
-            for c2 in range(4):
-                k2 = i2 + c2
-                s0 = s1 = s2 = s3 = 0.0
-                q0 = q1 = 0.0
-                for c3 in range(4):
-                    k3 = i3 + c3
-                    x0 = table[k0, k1, k2, k3, 0]
-                    x1 = table[k0, k1, k2, k3, 1]
-                    wv = wbe[c3]
-                    s0 += wv * x0
-                    s1 += wv * x1
-                    s2 += wv * table[k0, k1, k2, k3, 2]
-                    s3 += wv * table[k0, k1, k2, k3, 3]
-                    dv = dbe[c3]
-                    q0 += dv * x0
-                    q1 += dv * x1
-                wt_ = wth[c2]
-                a0 += wt_ * s0
-                a1 += wt_ * s1
-                a2 += wt_ * s2
-                a3 += wt_ * s3
-                dt_ = dth[c2]
-                g0 += dt_ * s0
-                g1 += dt_ * s1
-                b0 += wt_ * q0
-                b1 += wt_ * q1
-            l1 = w1 if c1 else 1.0 - w1
-            v = v0 * l1
-            o0 += v * a0
-            o1 += v * a1
-            o2 += v * a2
-            o3 += v * a3
-            vz = d0 * l1
-            z0 += vz * a0
-            z1 += vz * a1
-            vt = v0 if c1 else -v0
-            t0 += vt * a0
-            t1 += vt * a1
-            h0 += v * g0
-            h1 += v * g1
-            e0 += v * b0
-            e1 += v * b1
-    tt = r / (1.0 + r)
-    mz = sgy * (mun * tt * (a * o2 - b * rho * o3))
-    fx = sgx * mun * tt * o0
-    fy = sgy * mun * tt * o1
-    # chain rule: P = tt(r) o(uz, ut(r), uth(rt, vs), ub(ux, uy)), with primes (flipped inputs)
-    dtt = 1.0 / ((1.0 + r) * (1.0 + r))
-    ct = nt - 1.0
-    cth = (nth - 1.0) / (0.5 * math.pi)
-    cbe = (nb - 1.0) / math.pi
-    rtx = max(rt, 1e-12 * r)
-    r2 = r * r
-    pr0 = dtt * (o0 + tt * ct * t0)
-    pr1 = dtt * (o1 + tt * ct * t1)
-    ph0 = tt * h0 * cth
-    ph1 = tt * h1 * cth
-    pe0 = tt * e0 * cbe
-    pe1 = tt * e1 * cbe
-    # d/d ux', uy', vs
-    ax_r, ay_r, av_r = ux / r, uy / r, vs / r
-    ax_h, ay_h, av_h = vs * ux / (r2 * rtx), vs * uy / (r2 * rtx), -rt / r2
-    ax_e, ay_e = -uy / (rtx * rtx), ux / (rtx * rtx)
-    p0x = pr0 * ax_r + ph0 * ax_h + pe0 * ax_e
-    p0y = pr0 * ay_r + ph0 * ay_h + pe0 * ay_e
-    p0v = pr0 * av_r + ph0 * av_h
-    p1x = pr1 * ax_r + ph1 * ax_h + pe1 * ax_e
-    p1y = pr1 * ay_r + ph1 * ay_h + pe1 * ay_e
-    p1v = pr1 * av_r + ph1 * av_h
-    if rho < rho_max:
-        dkap = TAB_KAPPA1 * TAB_KAPPA1 * rho_t / kap
-        duz = (nz - 1.0) / (TAB_ZMAX * (1.0 + rho_t) * (1.0 + rho_t))
-        p0r = p0v * us * dkap + tt * z0 * duz
-        p1r = p1v * us * dkap + tt * z1 * duz
-    else:
-        p0r = p1r = 0.0
-    # back to the signed inputs: ux = sgx ux', (uy, us) = sgy (uy', us')
-    sxy = sgx * sgy
-    jac[0] = mun * p0x
-    jac[1] = mun * sxy * p0y
-    jac[2] = mun * sxy * kap * p0v
-    jac[3] = mun * sgx * p0r
-    jac[4] = mun * sxy * p1x
-    jac[5] = mun * p1y
-    jac[6] = mun * kap * p1v
-    jac[7] = mun * sgy * p1r
-    return fx, fy, mz
 
 
 # ---------------------------------------------------------------------------------------------

@@ -39,45 +39,27 @@ from models import contact_geometry
 from models._jit import inline_kernel, kernel
 from models.contact import (
     C_B0,
-    C_KT,
-    C_LAW,
     C_MU,
     C_R0,
     N_WSTATE,
-    RAIL_STEP_MAX,
-    RAIL_TOL,
     SPIN_FORCE_TOL,
     SPIN_OUTER,
-    SPIN_TOL,
     W_CG,
     W_FN,
     W_FY,
-    W_H,
-    W_HOM,
-    W_HY,
-    W_JAC,
     W_R,
-    W_RY,
-    W_TX,
-    W_TXOM,
-    W_TXY,
     W_TY,
     W_XI,
     W_Y,
-    W_YPP,
-    _wheel_eval,
     contact_arrays,
     creep_table,
     rail_solve,
     roll_cell,
     spin_balance,
-    spin_update,
     static_contact,
     static_contact_point,
-    wheel_eval_jac,
     wheel_loads,
 )
-from models.creep import LAW_DEFAULT
 from models.structure import S_A, S_U, S_V, StructureParams, structure_arrays, structure_state, structure_step
 from models.track import lookup as _lookup
 from models.track import track_table
@@ -96,9 +78,6 @@ from models.wheel_rail import WheelRailParams
 
 __all__ = ["DERAIL_LIMIT", "DT_DEFAULT", "Result", "simulate", "warmup"]
 
-# Joint Newton of a wheelset's two rail deflections and axle spin (default creep law, issue 17):
-# at most this many evaluations of each wheel before the separate solves below take over
-JOINT_MAXIT = 5
 DT_DEFAULT = 5e-4  # target integrator step [s] (convergence: docs/vehicle-model.md, §4 of validation)
 DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [m]
 SPEED_MAX = 200.0  # fastest running speed the model accepts [m/s] (720 km/h)
@@ -237,7 +216,6 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
     r0 = cp[C_R0]
     b0 = cp[C_B0]
     mu = cp[C_MU]
-    joint = int(cp[C_LAW]) == LAW_DEFAULT
     for i in range(4):
         b = 15 + 4 * i
         x = xws[i] + speed * t
@@ -261,30 +239,23 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
         # rolled wheelset: each wheel's profile origin (tape-circle point, at +-b0 and -r0 from
         # the axle centre) moves with the exact rotation; the table takes the profile's roll
         cph, sph = _cos_sin(phi)
-        # axle spin: start from the extrapolation of the last two steps
+        # axle spin: start from the extrapolation of the last two steps, balance the torque,
+        # redo the rail solves while the spin still moves (rarely more than once)
         om = 2.0 * omg[i] - omg[4 + i]
-        n_outer = SPIN_OUTER
-        restart = False
-        if joint:
-            om, solved = _wheelset_joint(i, om, omg[i], q, v, b, u, udot, phi, phid, psi, psid,
-                                         cph, sph, v_rail, speed, cp, tab, te0, tinv_de, ta0,
-                                         tinv_da, n_roll, inv_dt, inv_v, y_rd, y_rp, xi_w, wst,
-                                         ctab)
-            if solved:
-                n_outer = 0
-            else:
-                restart = True
-        # the separate solves: each rail at the spin, the spin balance at the rails, redone
-        # while the spin still moves T_y (rarely more than once)
-        for it in range(n_outer):
+        for it in range(SPIN_OUTER):
             for side in range(2):
                 w = 2 * i + side
                 sgn = 1.0 - 2.0 * side
-                ia, ib, fa = roll_cell(ta0, tinv_da, n_roll, sgn * phi)
-                e_w, ed_w, z_o, zd_l, v_eta = _wheel_inputs(sgn, q, v, b, u, udot, phid, psi, cph,
-                                                            sph, r0, b0, xi_w[w], v_rail, speed)
+                alpha = sgn * phi
+                ia, ib, fa = roll_cell(ta0, tinv_da, n_roll, alpha)
+                e_w = sgn * (u + r0 * sph) + b0 * (cph - 1.0)
+                ed_w = sgn * (udot + r0 * cph * phid) - b0 * sph * phid
+                z_o = q[b + 1] + sgn * b0 * sph + r0 * (1.0 - cph)
+                yc = sgn * (b0 + xi_w[w])
+                zd_l = v[b + 1] + yc * phid
+                v_eta = sgn * (v[b] + r0 * phid - v_rail - speed * psi)
                 y_old = y_rd[w]
-                guess = 2.0 * y_old - y_rp[w] if (it == 0 and not restart) else wst[w, W_Y]
+                guess = 2.0 * y_old - y_rp[w] if it == 0 else wst[w, W_Y]
                 rail_solve(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o,
                            ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w],
                            ctab)
@@ -307,7 +278,6 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
             st = wst[w]
             lat, vert, fx, mz = wheel_loads(st)
             r = st[W_R]
-            st[W_YPP] = y_rp[w]
             y_rp[w] = y_rd[w]
             y_rd[w] = st[W_Y]
             xi_w[w] = st[W_XI]
@@ -339,105 +309,6 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
     return f_track
 
 
-@inline_kernel
-def _wheel_inputs(sgn, q, v, b, u, udot, phid, psi, cph, sph, r0, b0, xi, v_rail, speed):
-    """Kinematic inputs of one wheel's contact (:func:`models.contact.rail_solve`'s symbols).
-
-    The rolled wheelset: the wheel's profile origin (tape-circle point, at ``+-b0`` and ``-r0``
-    from the axle centre) moves with the exact rotation. Returns ``(e_w, edot_w, z_o, zdot_l,
-    v_eta0)``; ``sgn`` +1 left / -1 right, ``b`` the wheelset's first DOF, ``xi`` the wheel's
-    last contact point [m].
-    """
-    e_w = sgn * (u + r0 * sph) + b0 * (cph - 1.0)
-    ed_w = sgn * (udot + r0 * cph * phid) - b0 * sph * phid
-    z_o = q[b + 1] + sgn * b0 * sph + r0 * (1.0 - cph)
-    zd_l = v[b + 1] + sgn * (b0 + xi) * phid
-    v_eta = sgn * (v[b] + r0 * phid - v_rail - speed * psi)
-    return e_w, ed_w, z_o, zd_l, v_eta
-
-
-@inline_kernel
-def _wheelset_joint(i, om, om_last, q, v, b, u, udot, phi, phid, psi, psid, cph, sph, v_rail,
-                    speed, cp, tab, te0, tinv_de, ta0, tinv_da, n_roll, inv_dt, inv_v, y_rd,
-                    y_rp, xi_w, wst, ctab):
-    """Newton on a wheelset's rail deflections and axle spin together (default creep law).
-
-    Unknowns ``(y_l, y_r, omega)``; equations: each rail's equilibrium ``h = k_t y - (N sin
-    gamma - T_y cos gamma) = 0`` and the axle torque ``m = r_l T_x,l + r_r T_x,r = 0``. The
-    Jacobian has an arrow shape (each ``h`` depends on its own ``y`` and on ``omega``), so the
-    step is closed form: ``omega``'s from the Schur complement, then each ``y``'s. Slopes
-    (:func:`models.contact.wheel_eval_jac`) at the start, where the rails start from a
-    quadratic extrapolation of their last three values; the first check reuses them (a chord
-    step: on the tread the residual is nearly linear over a step), later steps (flange contact,
-    where the contact point jumps within a table cell and ``N sin gamma`` is strongly curved)
-    take new ones. Converged when both rails meet :data:`~models.contact.RAIL_TOL` and the
-    torque's next step is below :data:`~models.contact.SPIN_TOL`, the tolerances of the
-    separate solves, at an evaluated state (so the forces are those of the model there).
-    Returns ``(omega, converged)``; not converged after :data:`JOINT_MAXIT` evaluations
-    (0.6 % of wheelset solves on the benchmark run), the caller's separate solves take over
-    from the last iterate. An airborne axle keeps ``om_last``.
-    """
-    kt = cp[C_KT]
-    r0 = cp[C_R0]
-    b0 = cp[C_B0]
-    mu = cp[C_MU]
-    dom = 0.0
-    loaded = False
-    for jt in range(JOINT_MAXIT):
-        ok = jt > 0
-        for side in range(2):
-            w = 2 * i + side
-            sgn = 1.0 - 2.0 * side
-            st = wst[w]
-            if jt == 0:
-                y_try = 3.0 * (y_rd[w] - y_rp[w]) + st[W_YPP]
-            else:
-                step = (st[W_H] + st[W_HOM] * dom) / st[W_HY]
-                if abs(step) > RAIL_STEP_MAX:
-                    step = math.copysign(RAIL_STEP_MAX, step)
-                y_try = st[W_Y] - step
-            ia, ib, fa = roll_cell(ta0, tinv_da, n_roll, sgn * phi)
-            e_w, ed_w, z_o, zd_l, v_eta = _wheel_inputs(sgn, q, v, b, u, udot, phid, psi, cph,
-                                                        sph, r0, b0, xi_w[w], v_rail, speed)
-            if jt != 1:
-                hh, hy, hom, tx, txy, txom, rr, ry = wheel_eval_jac(
-                    cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o, ed_w, zd_l,
-                    v_eta, psid, om, y_try, y_rd[w], inv_dt, inv_v, st, ctab,
-                    st[W_JAC:W_JAC + 8])
-                st[W_HY] = max(hy, 0.1 * kt)  # as rail_solve: keep steps finite at a flange tip
-                st[W_HOM] = hom
-                st[W_TXY] = txy
-                st[W_TXOM] = txom
-                st[W_RY] = ry
-            else:
-                hh, _ = _wheel_eval(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w,
-                                    z_o, ed_w, zd_l, v_eta, psid, om, y_try, y_rd[w], inv_dt,
-                                    inv_v, st, ctab)
-                spin_update(st, om, mu, ctab)
-            st[W_H] = hh
-            if abs(hh) > RAIL_TOL:
-                ok = False
-        stl = wst[2 * i]
-        str_ = wst[2 * i + 1]
-        loaded = stl[W_FN] > 0.0 or str_[W_FN] > 0.0
-        dom = 0.0
-        if loaded:
-            m = stl[W_R] * stl[W_TX] + str_[W_R] * str_[W_TX]
-            myl = (stl[W_RY] * stl[W_TX] + stl[W_R] * stl[W_TXY]) / stl[W_HY]
-            myr = (str_[W_RY] * str_[W_TX] + str_[W_R] * str_[W_TXY]) / str_[W_HY]
-            den = (stl[W_R] * stl[W_TXOM] + str_[W_R] * str_[W_TXOM]
-                   - myl * stl[W_HOM] - myr * str_[W_HOM])
-            if not (den > 0.0):  # the torque must rise with the spin: leave it to the solves
-                return om, False
-            dom = -(m - myl * stl[W_H] - myr * str_[W_H]) / den
-            if ok and not (abs(dom) * stl[W_R] < SPIN_TOL):
-                ok = False
-        if ok:
-            return om if loaded else om_last, True
-        om = om + dom if loaded else om_last
-    return om, False
-
-
 @kernel
 def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0,
          tinv_de, ta0, tinv_da, gyro, omega0, speed, ag, n_sub, dt, ps, ss, has_struct, trk_x0,
@@ -463,8 +334,6 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     y_rp = y_rd.copy()
     omg = np.full(8, omega0)  # axle spin / V [1/m]: 4 wheelsets, then their values a step before
     wst = np.zeros((8, N_WSTATE))
-    for w in range(8):
-        wst[w, W_YPP] = y_rd[w]  # the rails' history starts at rest
     n_roll = tab.shape[0]
     n_in = ag.shape[0]
     inv_v = 1.0 / max(speed, 1.0)
@@ -693,7 +562,6 @@ def car_accelerations(vehicle: VehicleParams, wheel_rail: WheelRailParams, speed
         xi_w = args_static[1].copy()
         omg = np.full(8, args_static[2])
         wst = np.zeros((8, N_WSTATE))
-        wst[:, W_YPP] = y_rd  # the rails' history starts at rest
         out = np.zeros(n)
         _forces(np.ascontiguousarray(q, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64),
                 0.0, 0.0, 0.0, 0.0, minv, kc_ptr, kc_col, kc_val, model.stop_idx, model.stop_coef,

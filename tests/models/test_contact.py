@@ -16,18 +16,13 @@ from models.contact import (
     W_CG,
     W_FN,
     W_FY,
-    W_JAC,
     W_SG,
-    W_TX,
     W_Y,
-    _wheel_eval,
     contact_arrays,
     creep_table,
     rail_solve,
     roll_cell,
-    spin_update,
     static_contact,
-    wheel_eval_jac,
     wheel_forces,
 )
 from models.contact_geometry import contact_table, contact_table_2d, rail_profile, wheel_profile
@@ -369,54 +364,3 @@ def test_rail_solve_steps_are_capped():
                0.0, 0.0, 0.0, 1.0 / rs, y0, y0, 0.0, 1.0 / 70.0, st, creep_table(p))
     assert abs(st[W_Y]) < 0.03 and st[W_FN] < 1e6  # physical: mm of deflection, < 1 MN
     assert RAIL_STEP_MAX <= 5e-3
-
-
-# --- Exact slopes of one wheel's contact (issue 17: the wheelset's joint Newton step) ----------
-
-
-def _eval_case(rng, p, tab, cp, ctab, y0, r_s):
-    alpha = rng.uniform(-0.01, 0.01)
-    ia, ib, fa = roll_cell(tab.a0, 1.0 / tab.da, tab.data.shape[0], alpha)
-    e_w = rng.choice([rng.uniform(-3e-3, 3e-3), rng.uniform(5e-3, 8e-3)])  # tread or flange
-    kin = (e_w, rng.uniform(-2e-5, 1e-5), rng.uniform(-0.05, 0.05), rng.uniform(-0.01, 0.01),
-           rng.uniform(-0.05, 0.05), rng.uniform(-0.02, 0.02))
-    om = (1.0 + rng.uniform(-1e-3, 1e-3)) / r_s
-    y = y0 + rng.uniform(-2e-6, 2e-6)
-    args = (cp, tab.data, tab.e0, 1.0 / tab.de, ia, ib, fa, math.cos(alpha), math.sin(alpha), 1.0)
-    return args, kin, om, y
-
-
-def test_wheel_eval_jac_slopes_match_central_differences():
-    """``wheel_eval_jac``: the residual and forward creep force of ``_wheel_eval`` /
-    ``spin_update`` at the same inputs, and their slopes in the rail deflection and the axle
-    spin equal to central differences (steps 1 nm and 1e-9 /m), tread and flange contact."""
-    p = WheelRailParams()
-    tab = contact_table_2d(p)
-    y0, dz0, zeta0, r_s = static_contact(p, 56e3)
-    cp = contact_arrays(p, dz0, zeta0, y0, r_s)
-    ctab = creep_table(p)
-    inv_dt, inv_v = 1.0 / 5e-4, 1.0 / 72.0
-    rng = np.random.default_rng(3)
-
-    def plain(args, kin, om, y):
-        st = np.zeros(N_WSTATE)
-        h, _ = _wheel_eval(*args, *kin, om, y, y0, inv_dt, inv_v, st, ctab)
-        spin_update(st, om, p.mu, ctab)
-        return h, st[W_TX]
-
-    n_flange = 0
-    for _ in range(40):
-        args, kin, om, y = _eval_case(rng, p, tab, cp, ctab, y0, r_s)
-        st = np.zeros(N_WSTATE)
-        h, h_y, h_om, tx, tx_y, tx_om, _, _ = wheel_eval_jac(
-            *args, *kin, om, y, y0, inv_dt, inv_v, st, ctab, st[W_JAC:W_JAC + 8])
-        assert (h, tx) == plain(args, kin, om, y)
-        n_flange += st[W_FN] > 2e5
-        d, do = 1e-9, 1e-9
-        (hp, tp), (hm, tm) = plain(args, kin, om, y + d), plain(args, kin, om, y - d)
-        (hop, top), (hom, tom) = plain(args, kin, om + do, y), plain(args, kin, om - do, y)
-        assert h_y == pytest.approx((hp - hm) / (2 * d), rel=1e-4)
-        assert tx_y == pytest.approx((tp - tm) / (2 * d), rel=1e-3, abs=1e3)
-        assert h_om == pytest.approx((hop - hom) / (2 * do), rel=1e-3, abs=10.0)
-        assert tx_om == pytest.approx((top - tom) / (2 * do), rel=1e-3)
-    assert n_flange >= 5  # the flange cases were drawn

@@ -135,32 +135,24 @@ def test_maxwell_default_removes_the_dashpots_from_c():
 # instead, at a tolerance its round-off growth justifies (measured by the next test), and a
 # derailment far above the limit by its outcome and time.
 #
-# Measured on AMD EPYC (znver3), numba 0.68.1, with the `default` creep law and the wheelset's
-# joint Newton (issue 17): speed x (1 +- 1e-12) moves the fingerprint by <= 2.8e-8 of its scale,
-# the same with the generic target and glibc's non-FMA maths
-# (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-AVX512F), and those two move max_lateral by
-# 3e-13. (Before issue 17, with the separate secant rail solves and spin balances: 9e-7, and 5e-6
-# with the non-FMA maths: their stopping decisions flipped under round-off.)
-# LOCK_RTOL = 1e-4 is far above those, and below what a model change moves (>= 1e-3). A solver
-# change moves it too: the joint Newton moved the late body_y samples by 1.2e-2 of their scale,
-# because the separate solves left rail-equilibrium residuals of 0.3-1.1 kN after their last
-# spin update on ~1 % of the wheelset steps of this run (docs/performance.md, lever 8).
+# Measured on AMD EPYC (znver3), numba 0.68.1, with the `default` creep law (issue 16): glibc's
+# non-FMA maths variants (GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX,-AVX512F) move the
+# lock run's histories by 6e-7 of their scale; speed x (1 +- 1e-12) moves them by up to 9e-7
+# (5e-6 with the non-FMA maths); the scalars move by < 3e-9. (With the SHE law all of these were
+# ~1e-8: the table law's secant rail solve changes its iteration count under round-off.)
+# LOCK_RTOL = 1e-4 is 20x the largest of those, and below what a model change moves (>= 1e-3).
 # Regenerate: ``python tests/models/test_dampers.py``.
 LOCK_RTOL = 1e-4
 LOCK_SAMPLES = (100, 200, 300, 400, 500, 600, 700)  # history rows (every 0.01 s)
 LOCK = {  # A, 260 km/h, stiff structure, 2 Hz tapered sine at 4.0 m/s^2 (limit 6.375): safe
     "n_steps": 15000,
-    "max_lateral": 0.008520872504123787,
-    "max_lift": 0.0001764816767078883,
-    "psa": 4.201463362274486,
-    "body_y": (
-        0.008279611523707833, 0.016444453102711587, 0.010079974604242302,
-        0.010597862752853278, 0.003510937798818958, 0.00020290683085405714,
-        0.0001247853429851393),
-    "body_roll": (
-        0.0010011650844810988, 0.007574592163286126, 0.0034747087836686586,
-        0.004540340533808647, 0.001201235764651697, 0.0009918509914173335,
-        -0.0004410330582883711),
+    "max_lateral": 0.008519627551580627,
+    "max_lift": 0.00017652696997560627,
+    "psa": 4.201281420878151,
+    "body_y": (0.008279610754962106, 0.016446914080875345, 0.010074368098412972, 0.010569338561599499,
+              0.0033078849278975492, 0.00031639019233089166, 5.3272350241393126e-05),
+    "body_roll": (0.001001164921020589, 0.007575137057070887, 0.003471197728492059, 0.004537174879591321,
+                 0.0011807250744597742, 0.000990650266528885, -0.00045498183271355775),
 }
 DERAIL_LOCK = (8.0, 2.62, 0.05)  # 2 Hz at 8 m/s^2 (1.25 x the limit): derails at 2.62 +- 0.05 s
 

@@ -251,10 +251,7 @@ def test_uniform_moving_field_equals_the_single_structure_run():
     The structure gets a huge mass so that the car's back-coupling (absent from the field) is
     negligible; the field holds its top displacement and velocity at the input rate. 1.0 m/s^2
     (8 mm sway, light flange contact): at 1.5 m/s^2 the issue-9 flange contact turns the
-    field's interpolation error into momentary 4 % deviations at the flange impacts. At
-    1.0 m/s^2 the largest deviation is at the flange impacts near 4.1 s: 1.8 % of the peak
-    with the separate rail and spin solves, 2.4 % with the wheelset's joint Newton (issue 17;
-    the same under speed x (1 +- 1e-10, 1e-9)); elsewhere the histories agree far closer.
+    field's interpolation error into momentary 4 % deviations at the flange impacts.
     """
     veh, wr = VehicleParams(), WheelRailParams()
     speed = 260.0 * KMH_TO_M_S
@@ -274,7 +271,7 @@ def test_uniform_moving_field_equals_the_single_structure_run():
     assert a.max_lateral > 5e-3
     assert b.max_lateral == pytest.approx(a.max_lateral, rel=0.01)
     np.testing.assert_allclose(b.histories["lateral"], a.histories["lateral"], rtol=0,
-                               atol=0.03 * a.max_lateral)
+                               atol=0.02 * a.max_lateral)
     for k in ("psa", "psd", "teq_prime"):
         assert getattr(b, k) == pytest.approx(getattr(a, k), rel=1e-3)
 

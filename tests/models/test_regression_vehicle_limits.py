@@ -9,9 +9,7 @@ runs the stored ``last_safe`` (must stay on the rails) and the stored ``limit`` 
 a shift of one bisection step trips it.
 
 Issue 16 (the `default` creep law, FASTSIM tabulated, and the rail-solve step cap) moved the
-stored limits, and issue 17 (the wheelset's joint Newton for that law) moved some by a bisection
-step or two (docs/ladder-comparison.md); the values below are the record rewritten by the
-workflow after it. Where a
+stored limits; the values below are the record rewritten by the workflow after it. Where a
 stored limit or its last safe step is round-off sensitive, the lock takes the nearest
 amplitudes whose outcome is robust.
 
@@ -43,7 +41,7 @@ from models.wheel_rail import WheelRailParams
     ("freq", "safe", "derails"),
     [
         (0.5, 2.125, 2.25),  # docs/validation-vehicle.json studies.sine, A, 0.5 Hz
-        (1.0, 4.0, 4.5),  # ... 1.0 Hz: stored 4.375, last safe 4.25 (4.125-4.375 round-off sensitive)
+        (1.0, 4.0, 4.5),  # ... 1.0 Hz: stored 4.25, last safe 4.125 (round-off sensitive)
         (2.0, 6.0, 7.0),  # ... 2.0 Hz: stored 6.375, last safe 6.25
     ],
 )
@@ -58,9 +56,8 @@ def test_regression_sine_limit_of_vehicle_a(freq, safe, derails, sine_run):
 @pytest.mark.parametrize(
     ("speed_kmh", "safe", "derails"),
     [
-        (360.0, 14.0, 16.0),  # docs/validation-vehicle.json studies.kink, A, 360 km/h: stored
-        # 14.75, last safe 14.5; the line is not monotone near its limit and round-off
-        # sensitive: 14.25 derails in 2 of 7 speed perturbations, 15.0 in 7 of 7 (issue 17)
+        (360.0, 14.25, 16.0),  # docs/validation-vehicle.json studies.kink, A, 360 km/h: stored
+        # 14.5 (15.0 and 15.5 derail in only some of the perturbed runs)
         (260.0, 22.75, 23.0),  # ... 260 km/h
     ],
 )
