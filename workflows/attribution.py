@@ -55,8 +55,12 @@ VARIANTS: dict[str, tuple[tuple[str, ...], str]] = {
     "flange_70": (("contact.flange_angle_deg=70",), "flange angle 70 deg"),
     "mu_0.25": (("contact.mu=0.25",), "friction 0.25"),
     "mu_0.35": (("contact.mu=0.35",), "friction 0.35"),
+    "khmax_1.2": (("structure.khmax_ratio=1.2",), "khmax rule: khmax = 1.2 khy (1.5 khy)"),
+    "khmax_2.0": (("structure.khmax_ratio=2.0",), "khmax rule: khmax = 2.0 khy (1.5 khy)"),
+    "derail_0.05": (("contact.derailment_displacement=0.05",),
+                    "derailment threshold 50 mm of lateral displacement (70 mm)"),
 }
-STUDIES = ("vibration", "differential")
+STUDIES = ("vibration", "differential", "coupled")
 SINE_FEQ = 10.0
 CI = 0.90
 

@@ -1,15 +1,17 @@
 # @package _global_
-# The slice of issue 16's attribution (workflows/attribution.py): every seismic wave on a soft,
-# a medium and a near-rigid structure, the sine ladder 0.5..2 Hz, and single kinks at three
-# speeds. search=adaptive runs ~430 cases. A slice, not a result: its headlines are compared
-# between modelling assumptions, not with the paper.
+# The slice of issue 16's attribution (workflows/attribution.py): every seismic wave on the
+# three Table 1 khy (linear, 0.3, 0.7) at feq 0.5, 1 and 10 Hz (soft, medium, near rigid), the
+# sine ladder 0.5..2 Hz on the same structures, kinks of four shapes at three speeds, and a
+# small coupled slice (sine plus a kink, single shape, 260 km/h). search=adaptive runs
+# ~1,500 cases per variant. A slice, not a result: its headlines are compared between
+# modelling assumptions, not with the paper.
 preset:
   name: attribution
   description: the slice of the assumption attribution (issue 16 item 4)
 study:
-  vibration:                    # 1 khy x 3 feq x (14 seismic x 30 + 4 sine x 21 steps)
-    khy: [0.3]
-    feq: [1.0, 2.0, 10.0]
+  vibration:                    # 3 khy x 3 feq x (14 seismic x 30 + 4 sine x 21 steps)
+    khy: [linear, 0.3, 0.7]
+    feq: [0.5, 1.0, 10.0]
     waves: [synthetic-L2-spI-G1, synthetic-L2-spI-G3, synthetic-L2-spI-G5,
             synthetic-L2-spII-G1, synthetic-L2-spII-G3, synthetic-L2-spII-G5,
             p695-kobe-nishiakashi-000, p695-kobe-shinosaka-000, p695-northridge-rinaldi-032,
@@ -20,7 +22,13 @@ study:
     steps: 30
     sine_frequencies: [0.5, 1.0, 1.5, 2.0]
     max_duration: 20.0          # the first 20 s of each wave (strong motion)
-  differential:                 # vehicle A, 3 speeds, single kinks, Table 1 angles
-    vehicles: [A]
+  differential:                 # vehicle A, 3 speeds, 4 shapes (the worst multiple shape of
+    vehicles: [A]               # the paper-scale run, parallel-25m, among them), Table 1 angles
     speed_kmh: [120, 260, 400]
+    shapes: [single, parallel-10m, parallel-25m, folding-10m]
+  coupled:                      # 260 km/h, single kinks x 6 angles x 3 freq x 2 phases x 21 steps
+    speed_kmh: [260]
     shapes: [single]
+    angle_mrad: [0, 2, 5, 10, 15, 20]
+    frequency: [0.5, 1.25, 2.0]
+    phase_deg: [0.0, 180.0]

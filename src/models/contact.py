@@ -118,9 +118,10 @@ __all__ = [
 ]
 
 
-# Kernel parameter vector layout (contact_arrays); C_LAW: the creep law's models.creep code
-C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW = range(9)
-N_CPARAMS = 9
+# Kernel parameter vector layout (contact_arrays); C_LAW: the creep law's models.creep code;
+# C_DERAIL: the derailment displacement [m] (read by the time loop, not by the contact)
+C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW, C_DERAIL = range(10)
+N_CPARAMS = 10
 # the creep-law table argument of the laws that read none (models.creep: any 5-D array)
 NO_CREEP_TABLE = np.zeros((1, 1, 1, 1, 4))
 
@@ -864,4 +865,5 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
     cp[C_Z0] = zeta0
     cp[C_B0] = p.contact_half_distance
     cp[C_LAW] = LAWS[p.creep_law]
+    cp[C_DERAIL] = p.derailment_displacement
     return cp

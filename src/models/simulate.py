@@ -21,7 +21,8 @@ step. The structure is advanced first in each step (its own Verlet,
 :func:`models.structure.structure_step`) with the car's force from the previous step (mass ratio
 ~54, so the one-step lag is harmless).
 
-When any wheelset's lateral wheel–rail displacement exceeds 70 mm the car is derailed: its
+When any wheelset's lateral wheel–rail displacement exceeds ``derailment_displacement`` of
+:class:`models.wheel_rail.WheelRailParams` (70 mm, :data:`DERAIL_LIMIT`) the car is derailed: its
 integration stops there, the structure runs on (unloaded) to the end of the input so that the
 response indices cover the whole input.
 """
@@ -39,6 +40,7 @@ from models import contact_geometry
 from models._jit import inline_kernel, kernel
 from models.contact import (
     C_B0,
+    C_DERAIL,
     C_MU,
     C_R0,
     N_WSTATE,
@@ -79,7 +81,7 @@ from models.wheel_rail import WheelRailParams
 __all__ = ["DERAIL_LIMIT", "DT_DEFAULT", "Result", "simulate", "warmup"]
 
 DT_DEFAULT = 5e-4  # target integrator step [s] (convergence: docs/vehicle-model.md, §4 of validation)
-DERAIL_LIMIT = 0.070  # lateral wheel-rail relative displacement at derailment [m]
+DERAIL_LIMIT = 0.070  # default lateral wheel-rail displacement at derailment [m] (contact key)
 SPEED_MAX = 200.0  # fastest running speed the model accepts [m/s] (720 km/h)
 DT_MAX = 0.002  # largest integrator step [s]: beyond ~2 ms the Hertz contact (~175 Hz) is unstable
 _BLOWUP = 10.0  # |DOF| beyond which a run is declared unstable [m or rad]
@@ -107,7 +109,7 @@ class Result:
     simulated time of the structure (the whole input, or ``t_end``); ``wall_time`` is the time
     spent in the compiled kernel. Structure indices are NaN when there is no structure.
     ``derail_wheelset`` is the index (order of :attr:`models.vehicle.VehicleModel.x_wheelset`)
-    of the wheelset whose lateral displacement crossed :data:`DERAIL_LIMIT` first, and
+    of the wheelset whose lateral displacement crossed the derailment displacement first, and
     ``x_derail`` [m] its position along the track then (chainage of a
     :class:`~models.track_field.TrackField`, whose ``x_origin`` is added); both NaN without a
     derailment.
@@ -338,6 +340,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     n_in = ag.shape[0]
     inv_v = 1.0 / max(speed, 1.0)
     inv_dt = 1.0 / dt
+    derail_at = cp[C_DERAIL]
     f_ext = 0.0
     running = True
     derailed = False
@@ -394,11 +397,11 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
                 status = 1
                 running = False
                 scal[R_STEP_BAD] = n_steps
-            elif max_lat > 0.07 and _absurd(q, v):  # blow-up, not a derailment
+            elif max_lat > derail_at and _absurd(q, v):  # blow-up, not a derailment
                 status = 1
                 running = False
                 scal[R_STEP_BAD] = n_steps
-            elif max_lat > 0.07:
+            elif max_lat > derail_at:
                 running = False
                 derailed = True
                 just_stopped = True

@@ -77,8 +77,10 @@ class StructureParams(Validated):
     khy : float or 'linear'
         Yield seismic coefficient [1] (yield force / (m g)), or ``'linear'``.
     khmax : float or None
-        Maximum seismic coefficient [1]; ``None`` means ``1.5 * khy`` (assumed: the paper does
-        not publish khmax).
+        Maximum seismic coefficient [1]; ``None`` means ``khmax_ratio * khy`` (assumed: the paper
+        does not publish khmax).
+    khmax_ratio : float
+        The khmax rule, khmax / khy where ``khmax`` is not given [1] (default 1.5, assumed).
     damping_ratio : float
         Viscous damping ratio for the initial stiffness [1] (paper: 5%).
     mass_per_length : float
@@ -116,8 +118,11 @@ class StructureParams(Validated):
                           source="Tokunaga et al. 2021 Table 1 (0.1-3.0 Hz)")
     khy: Any = quantity(0.3, "1", doc="yield seismic coefficient, or 'linear'",
                         source="Tokunaga et al. 2021 Table 1 (linear, 0.3, 0.7)")
-    khmax: Any = quantity(None, "1", doc="maximum seismic coefficient; None = 1.5 khy",
+    khmax: Any = quantity(None, "1", doc="maximum seismic coefficient; None = khmax_ratio khy",
                           source="assumed (not published)")
+    khmax_ratio: float = quantity(1.5, "1", 1.0, 5.0, doc="khmax / khy where khmax is not given "
+                                  "(the khmax rule; 1: no hardening branch)",
+                                  source="assumed (not published); switched in docs/fidelity.md")
     damping_ratio: float = quantity(0.05, "1", 0.0, 1.0, hi_open=True, doc="damping ratio",
                                     source="Tokunaga et al. 2021 §2.2")
     mass_per_length: float = quantity(100e3, "kg/m", 0.0, None, lo_open=True,
@@ -158,7 +163,7 @@ class StructureParams(Validated):
         """Maximum seismic coefficient actually used [1] (inf when linear)."""
         if self.is_linear:
             return math.inf
-        return 1.5 * float(self.khy) if self.khmax is None else float(self.khmax)
+        return self.khmax_ratio * float(self.khy) if self.khmax is None else float(self.khmax)
 
     @property
     def k1(self) -> float:

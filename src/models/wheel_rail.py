@@ -167,6 +167,10 @@ class WheelRailParams(Validated):
                                  doc="contact table covers wheelset roll |phi| <= this (the 80 deg "
                                      "wheel faces overhang beyond ~0.17 rad)",
                                  source="numerical choice (wheelset roll reaches 2-3 deg)")
+    derailment_displacement: float = quantity(
+        0.070, "m", 0.03, 0.14, doc="lateral wheel-rail displacement of a wheelset at which the "
+        "car counts as derailed and its integration stops; below table_range",
+        source="[R1] section 2.1: 70 mm")
     roll_step: float = quantity(0.0043633, "rad", 1e-4, 0.05,
                                 doc="contact table resolution in roll (0.25 deg; the grid "
                                     "step is roll_range / round(roll_range / roll_step))",
@@ -189,6 +193,10 @@ class WheelRailParams(Validated):
                       f"valid choices are {', '.join(CONTACT_MECHANICS)}")
         if self.creep_law not in CREEP_LAWS:
             self.fail("creep_law", self.creep_law, f"valid laws are {', '.join(CREEP_LAWS)}")
+        if self.derailment_displacement >= self.table_range:
+            self.fail("derailment_displacement", self.derailment_displacement,
+                      f"must be below contact.table_range={self.table_range} m (the contact "
+                      "table must cover the wheel up to the derailment) [m]")
         if self.creep_law != "she" and self.contact_mechanics != "hertz":
             self.fail("creep_law", self.creep_law, "needs contact_mechanics=hertz (the contact "
                       "semi-axes); with contact_mechanics=constant set creep_law=she")
