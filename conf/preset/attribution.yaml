@@ -1,17 +1,17 @@
 # @package _global_
 # The slice of issue 16's attribution (workflows/attribution.py): every seismic wave on the
-# three Table 1 khy (linear, 0.3, 0.7) at feq 0.5, 1 and 10 Hz (soft, medium, near rigid), the
-# sine ladder 0.5..2 Hz on the same structures, kinks of four shapes at three speeds, and a
-# small coupled slice (sine plus a kink, single shape, 260 km/h). search=adaptive runs
-# ~1,500 cases per variant. A slice, not a result: its headlines are compared between
+# three Table 1 khy (linear, 0.3, 0.7) at six feq from soft to near rigid (0.5..3 Hz of Table 1
+# and 10 Hz), the sine ladder 0.5..2 Hz on the same structures, kinks of four shapes at three
+# speeds, and a small coupled slice (sine plus a kink, single shape, 260 km/h).
+# search=adaptive runs ~2,300 cases per variant (~6 min on 2 cores). A slice, not a result: its headlines are compared between
 # modelling assumptions, not with the paper.
 preset:
   name: attribution
   description: the slice of the assumption attribution (issue 16 item 4)
 study:
-  vibration:                    # 3 khy x 3 feq x (14 seismic x 30 + 4 sine x 21 steps)
+  vibration:                    # 3 khy x 6 feq x (14 seismic x 30 + 4 sine x 21 steps)
     khy: [linear, 0.3, 0.7]
-    feq: [0.5, 1.0, 10.0]
+    feq: [0.5, 1.0, 1.5, 2.0, 3.0, 10.0]
     waves: [synthetic-L2-spI-G1, synthetic-L2-spI-G3, synthetic-L2-spI-G5,
             synthetic-L2-spII-G1, synthetic-L2-spII-G3, synthetic-L2-spII-G5,
             p695-kobe-nishiakashi-000, p695-kobe-shinosaka-000, p695-northridge-rinaldi-032,
