@@ -2,9 +2,9 @@
 # The slice of issue 16's attribution (workflows/attribution.py): every seismic wave on the
 # three Table 1 khy (linear, 0.3, 0.7) at six feq from soft to near rigid (0.5..3 Hz of Table 1
 # and 10 Hz), the sine ladder 0.5..2 Hz on the same structures, kinks of four shapes at three
-# speeds, and a small coupled slice (sine plus a kink, single shape, 260 km/h).
-# search=adaptive runs ~2,300 cases per variant (~6 min on 2 cores). A slice, not a result: its headlines are compared between
-# modelling assumptions, not with the paper.
+# speeds, and a coupled slice (sine plus a kink, single shape, 260 and 360 km/h).
+# search=adaptive runs ~2,900 cases per variant (~6 min on 2 cores). A slice, not a result:
+# its headlines are compared between modelling assumptions, not with the paper.
 preset:
   name: attribution
   description: the slice of the assumption attribution (issue 16 item 4)
@@ -26,9 +26,9 @@ study:
     vehicles: [A]               # the paper-scale run, parallel-25m, among them), Table 1 angles
     speed_kmh: [120, 260, 400]
     shapes: [single, parallel-10m, parallel-25m, folding-10m]
-  coupled:                      # 260 km/h, single kinks x 6 angles x 3 freq x 2 phases x 21 steps
-    speed_kmh: [260]
+  coupled:                      # 2 speeds x single kinks x 8 angles x 5 freq x 2 phases x 21 steps
+    speed_kmh: [260, 360]
     shapes: [single]
-    angle_mrad: [0, 2, 5, 10, 15, 20]
-    frequency: [0.5, 1.25, 2.0]
+    angle_mrad: [0, 2, 5, 8, 12, 16, 20, 25]
+    frequency: [0.5, 0.875, 1.25, 1.625, 2.0]
     phase_deg: [0.0, 180.0]
