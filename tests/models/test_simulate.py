@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from models.excitation import SineWaveParams, sine_wave
+from models.params import ParameterError
 from models.simulate import Result, simulate, warmup
 from models.structure import StructureParams
 from models.track import TrackParams
@@ -82,6 +83,31 @@ def test_kink_big_angle_derails_tiny_does_not():
     small = _kink(2.0, V260)
     assert not small.derailed and small.max_lateral < 0.015
     assert math.isnan(small.psa)  # no structure, no indices
+
+
+def test_derailment_threshold_is_the_contact_key():
+    """``contact.derailment_displacement`` is where a run stops: a lower threshold stops the same
+    derailing kink run earlier, at the first step past it; a safe run does not see it."""
+    tp = TrackParams(shape="single", angle_mrad=40.0, boundary_position=15.0)
+    ag = np.zeros(int(55.0 / V260 / 0.01) + 1)
+    ref = simulate(VEH, WR, None, ag, 0.01, V260, tp)
+    low = simulate(VEH, WheelRailParams(derailment_displacement=0.05), None, ag, 0.01, V260, tp)
+    assert ref.derailed and low.derailed
+    assert low.t_derail < ref.t_derail and low.n_steps < ref.n_steps
+    assert 0.05 < low.max_lateral < 0.07 <= ref.max_lateral
+    assert low.derail_wheelset == ref.derail_wheelset
+    safe = TrackParams(shape="single", angle_mrad=2.0, boundary_position=15.0)
+    a = simulate(VEH, WR, None, ag, 0.01, V260, safe)
+    b = simulate(VEH, WheelRailParams(derailment_displacement=0.05), None, ag, 0.01, V260, safe)
+    assert not a.derailed and a.max_lateral == b.max_lateral and a.n_steps == b.n_steps
+
+
+def test_derailment_threshold_must_lie_inside_the_contact_table():
+    with pytest.raises(ParameterError, match=r"^contact\.derailment_displacement=0\.1: must be "
+                       r"below contact\.table_range=0\.095 m") as err:
+        WheelRailParams(derailment_displacement=0.1)
+    assert "\n" not in str(err.value)
+    assert WheelRailParams(derailment_displacement=0.1, table_range=0.12).table_range == 0.12
 
 
 def test_long_run_after_a_single_kink_follows_the_track():

@@ -94,6 +94,20 @@ def test_monotonic_push_follows_skeleton():
     np.testing.assert_allclose(push(p, -u), -expected, rtol=1e-9, atol=1e-9 * fm)
 
 
+@pytest.mark.parametrize("ratio", [1.0, 1.2, 2.0])
+def test_khmax_rule_sets_the_plateau_and_an_explicit_khmax_wins(ratio):
+    """``khmax_ratio`` is the rule khmax = ratio khy (1: no hardening branch); the pushover
+    plateau sits at ratio khy m g, and an explicit ``khmax`` overrides the rule."""
+    p = StructureParams(feq=1.0, khy=0.3, khmax_ratio=ratio)
+    dy, fy, dm, fm = p.skeleton_points()
+    assert p.khmax_value == pytest.approx(ratio * 0.3)
+    assert dm == pytest.approx(dy + (ratio - 1.0) * fy / (0.1 * p.k1))
+    f = push(p, np.linspace(0.0, 3.0 * dm, 601))
+    assert f[-1] == pytest.approx(fm) and fm / (p.mass * G) == pytest.approx(ratio * 0.3)
+    assert np.all(np.diff(f) >= -1e-9 * fm)  # monotone push: no softening
+    assert StructureParams(khy=0.3, khmax=0.5, khmax_ratio=ratio).khmax_value == 0.5
+
+
 def _cycle_path(amplitudes, n=400):
     pts = [0.0]
     for a in amplitudes:
@@ -140,6 +154,8 @@ def test_linear_has_no_hysteresis():
         ({"khy": 0.5, "khmax": 0.3}, "structure.khmax=0.3"),
         ({"khy": "plastic"}, "structure.khy='plastic'"),
         ({"damping_ratio": 1.5}, "structure.damping_ratio=1.5"),
+        ({"khmax_ratio": 0.8}, "structure.khmax_ratio=0.8 1 is out of range; valid range is "
+         "[1, 5] 1"),
     ],
 )
 def test_bad_parameters_one_line(kwargs, fragment):

@@ -57,6 +57,11 @@ def test_khy_linear_and_overrides_reach_the_dataclass():
                                                         "default", "fastsim", "polach"]),
         (["contact.creep_law=default", "contact.contact_mechanics=constant"], ParameterError,
          ["contact.creep_law='default'", "contact_mechanics=hertz"]),
+        (["structure.khmax_ratio=0.5"], ParameterError, ["structure.khmax_ratio=0.5", "[1, 5]"]),
+        (["contact.derailment_displacement=0.2"], ParameterError,
+         ["contact.derailment_displacement=0.2 m", "[0.03, 0.14] m"]),
+        (["contact.derailment_displacement=0.1"], ParameterError,
+         ["contact.derailment_displacement=0.1", "table_range=0.095 m"]),
     ],
 )
 def test_bad_input_one_line(overrides, exc, fragments):
