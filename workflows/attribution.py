@@ -7,8 +7,8 @@
 Each variant is the baseline with one assumption switched (:data:`VARIANTS`: Hydra overrides).
 Each runs through the sweep engine (``railsweep run`` semantics, ``search=adaptive``) on the
 ``attribution`` preset (conf/preset/attribution.yaml: 14 seismic waves and the sine ladder
-0.5–2 Hz on khy linear, 0.3 and 0.7 at feq 0.5, 1 and 10 Hz; kinks of four shapes at
-120/260/400 km/h; a coupled slice at 260 km/h). Every variant writes its own stores under
+0.5–2 Hz on khy linear, 0.3 and 0.7 at feq 0.5, 1, 1.5, 2, 3 and 10 Hz; kinks of four shapes
+at 120/260/400 km/h; a coupled slice at 260 and 360 km/h). Every variant writes its own stores under
 ``--out/<variant>/``, so a rerun resumes whatever is missing.
 
 The baseline is the default: ``contact.creep_law=default`` (FASTSIM tabulated, docs/creep.md),
