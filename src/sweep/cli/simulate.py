@@ -30,7 +30,8 @@ def simulate_command(overrides: list[str], args: argparse.Namespace) -> int:
     if args.plot:
         from sweep.report.single import plot_simulation
 
-        plot_simulation(result, args.plot, title=f"vehicle {cfg.choices.get('vehicle')} on {rec.name}")
+        plot_simulation(result, args.plot, title=f"vehicle {cfg.choices.get('vehicle')} on {rec.name}",
+                        derailment_displacement=cfg.contact.derailment_displacement)
         print(f"wrote {args.plot}", file=sys.stderr)
     return 0
 

@@ -64,8 +64,13 @@ def plot_response(resp, indices, path: str | Path, title: str = "") -> Path:
     return path
 
 
-def plot_simulation(result, path: str | Path, title: str = "") -> Path:
-    """Wheel lateral displacement, wheel lift and body roll of one simulate run (PNG)."""
+def plot_simulation(result, path: str | Path, title: str = "",
+                    derailment_displacement: float = 0.070) -> Path:
+    """Wheel lateral displacement, wheel lift and body roll of one simulate run (PNG).
+
+    ``derailment_displacement`` [m] is the run's ``contact.derailment_displacement``, drawn as
+    the derailment lines.
+    """
     h = result.histories
     if h is None:
         raise ValueError("the run has no histories; call simulate(..., histories=True)")
@@ -78,8 +83,9 @@ def plot_simulation(result, path: str | Path, title: str = "") -> Path:
     lat = np.asarray(h["lateral"])
     for i in range(lat.shape[1]):
         ax.plot(t, lat[:, i] * 1e3, lw=0.8, label=f"wheelset {i + 1}")
-    ax.axhline(70, color="r", ls="--", lw=0.8)
-    ax.axhline(-70, color="r", ls="--", lw=0.8, label="±70 mm derailment")
+    lim_mm = derailment_displacement * 1e3
+    ax.axhline(lim_mm, color="r", ls="--", lw=0.8)
+    ax.axhline(-lim_mm, color="r", ls="--", lw=0.8, label=f"±{lim_mm:g} mm derailment")
     ax.set_ylabel("wheel–rail lateral\n[mm]")
     ax.legend(fontsize=7, ncol=5, loc="upper left")
     ax = axes[2]
