@@ -41,3 +41,19 @@ def test_bench_simulate_30s(benchmark, structure):
            f"(target <= {TARGET_S} s); kernel {result.wall_time:.3f} s, {ns_per_step:.0f} ns/step, "
            f"{result.n_steps} steps", run_min_s=t, kernel_s_per_30s_run=result.wall_time,
            ns_per_step=ns_per_step, n_steps=result.n_steps)
+
+
+@pytest.mark.parametrize("axle_spin", ["quasi_static", "inertial"])
+def test_bench_simulate_30s_axle_spin(benchmark, axle_spin):
+    """The nonlinear-structure run with each axle-spin model (issue 17, lever 9): the
+    ``inertial`` spin drops the spin balance's law calls and the rail solves it repeats."""
+    warmup()
+    sp = StructureParams(khy=0.3, feq=2.0)
+    veh, wr, ag = VehicleParams(axle_spin=axle_spin), WheelRailParams(), _input()
+    result, t = timed(benchmark, simulate, veh, wr, sp, ag, DT_IN, SPEED, rounds=9)
+    assert result.status == "ok" and not result.derailed
+    ns_per_step = result.wall_time / result.n_steps * 1e9
+    report(benchmark, f"simulate 30 s @260 km/h (nonlinear, axle_spin={axle_spin}): {t:.3f} s "
+           f"(target <= {TARGET_S} s); kernel {result.wall_time:.3f} s, {ns_per_step:.0f} ns/step",
+           run_min_s=t, kernel_s_per_30s_run=result.wall_time, ns_per_step=ns_per_step,
+           n_steps=result.n_steps)

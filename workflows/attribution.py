@@ -67,6 +67,8 @@ VARIANTS: dict[str, tuple[tuple[str, ...], str]] = {
     "khmax_2.0": (("structure.khmax_ratio=2.0",), "khmax rule: khmax = 2.0 khy (1.5 khy)"),
     "derail_0.05": (("contact.derailment_displacement=0.05",),
                     "derailment threshold 50 mm of lateral displacement (70 mm)"),
+    "spin_inertial": (("vehicle.axle_spin=inertial",),
+                      "axle spin: a state with the wheelset's inertia (quasi-static balance)"),
 }
 STUDIES = ("vibration", "differential", "coupled")
 SINE_FEQ = 10.0

@@ -4,6 +4,9 @@
     # 2. this, with the two code trees:
     python workflows/compare_ladders.py BEFORE.json AFTER.json \\
         --before-src /path/to/old/src --after-src src --out docs/ladder-comparison.json
+    # or one code tree, two configurations (validate_vehicle.py --set for the record after):
+    python workflows/compare_ladders.py docs/validation-vehicle.json AFTER.json --before-src src \\
+        --after-set vehicle.axle_spin=inertial --out docs/ladder-comparison-spin.json
 
 Near-limit runs are chaotic: a relative change of 1e-10 in the running speed can flip a case at
 the limit (tests/models/test_regression_vehicle_limits.py). So "the same limit step" is the
@@ -110,9 +113,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=None, help="JSON of the counts (default: print only)")
     ap.add_argument("--md", default=None, help="markdown page of the table")
     ap.add_argument("--title", default="Limit ladders before and after a kernel change")
+    ap.add_argument("--before-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override of the runs before (validate_vehicle.py --set)")
+    ap.add_argument("--after-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override of the runs after, e.g. vehicle.axle_spin=inertial")
     ap.add_argument("--_lines", help=argparse.SUPPRESS)  # the child's input
+    ap.add_argument("--_set", action="append", default=[], help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args._lines:  # child: count outcomes with the code on PYTHONPATH
+        sys.path.insert(0, str(ROOT / "workflows"))
+        import validate_vehicle as vv
+
+        vv.OVERRIDES[:] = args._set
         print(json.dumps(outcomes(json.loads(Path(args._lines).read_text()), args.procs)))
         return 0
     before, after = (json.loads(Path(p).read_text()) for p in (args.before, args.after))
@@ -122,10 +134,12 @@ def main(argv: list[str] | None = None) -> int:
     tmp = Path(args.out or "ladder-lines.json").with_suffix(".lines.json")
     tmp.write_text(json.dumps(lines))
     counts = {}
-    for side, src in (("before", args.before_src), ("after", args.after_src)):
+    for side, src, sets in (("before", args.before_src, args.before_set),
+                            ("after", args.after_src, args.after_set)):
         env = {**os.environ, "PYTHONPATH": str(Path(src).resolve())}
         r = subprocess.run([sys.executable, __file__, args.before, args.after, "--before-src",
-                            args.before_src, "--procs", str(args.procs), "--_lines", str(tmp)],
+                            args.before_src, "--procs", str(args.procs), "--_lines", str(tmp),
+                            *(f"--_set={x}" for x in sets)],
                            env=env, capture_output=True, text=True, check=True, cwd=ROOT)
         counts[side] = json.loads(r.stdout.strip().splitlines()[-1])
     tmp.unlink()

@@ -6,6 +6,7 @@ its numbers to ``docs/validation-vehicle.json``::
     python workflows/validate_vehicle.py            # everything, ~1-2 min on 2 processes
     python workflows/validate_vehicle.py --procs 1  # one core
     python workflows/validate_vehicle.py --only sine,kink
+    python workflows/validate_vehicle.py --set vehicle.axle_spin=inertial --out /tmp/vv.json
 
 Studies
 -------
@@ -78,11 +79,16 @@ def eq2(T: float) -> float:
 # ------------------------------------------------------------------------------------------
 # single runs (executed in the worker processes)
 # ------------------------------------------------------------------------------------------
+# config overrides applied to every case (``--set``; e.g. ``vehicle.axle_spin=inertial``); set
+# before the first case (``_base`` caches per process)
+OVERRIDES: list[str] = []
+
+
 @functools.cache
 def _base(vehicle: str):
     from sweep.config import compose
 
-    c = compose([f"vehicle={vehicle}"])
+    c = compose([f"vehicle={vehicle}", *OVERRIDES])
     return c.vehicle, c.contact
 
 
@@ -584,7 +590,18 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--procs", type=int, default=2)
     ap.add_argument("--only", default=",".join(STUDIES), help="comma list of " + ", ".join(STUDIES))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override for every case (repeatable), e.g. "
+                         "vehicle.axle_spin=inertial; the record then goes to --out only, "
+                         "without figures")
+    ap.add_argument("--out", default=None, help=f"JSON record (default {JSON_OUT.relative_to(ROOT)})")
     args = ap.parse_args(argv)
+    OVERRIDES[:] = args.set
+    json_out = Path(args.out) if args.out else JSON_OUT
+    if args.set and not args.out:
+        ap.error("--set needs --out (the default record is the default configuration's)")
+    if args.set:
+        _base("A")  # a bad override fails here, before any run
     only = [s for s in args.only.split(",") if s]
     if "sine" not in only and any(s in only for s in ("spot",)):
         only.insert(0, "sine")
@@ -599,30 +616,32 @@ def main(argv=None) -> dict:
     for r in results:
         res.setdefault(r["study"], []).append(r)
     summary = summarise(res)
-    FIG.mkdir(parents=True, exist_ok=True)
-    if "calibration" in res:
-        fig_calibration(res)
-    if "sine" in res:
-        fig_sine(res)
-        summary["mechanism"] = mechanism(res)
-    if "kink" in res:
-        fig_kink(res, summary)
-    if "convergence" in res:
-        fig_convergence(res)
-    if "spot" in res:
-        fig_spot(res)
+    if not args.set:  # figures and the mechanism histories are the default record's
+        FIG.mkdir(parents=True, exist_ok=True)
+        if "calibration" in res:
+            fig_calibration(res)
+        if "sine" in res:
+            fig_sine(res)
+            summary["mechanism"] = mechanism(res)
+        if "kink" in res:
+            fig_kink(res, summary)
+        if "convergence" in res:
+            fig_convergence(res)
+        if "spot" in res:
+            fig_spot(res)
     out = {"summary": summary, "studies": res, "wall_s": time.perf_counter() - t0,
            "n_runs": int(sum(r["n_runs"] for r in results)),
            "settings": {"speed_kmh": V_REF_KMH, "sine": "3+5+3 cycles, linear taper, tail 2 s, dt_in 0.01 s",
                         "ladders": {"sine": SINE_STEP, "kink_mrad": KINK_STEP, "pga": PGA_STEP},
-                        "refine": "bisection to ladder/8", "before": BEFORE}}
-    if JSON_OUT.exists() and set(only) != set(STUDIES):
-        old = json.loads(JSON_OUT.read_text())  # partial rerun: keep the other studies
+                        "refine": "bisection to ladder/8", "before": BEFORE,
+                        "overrides": list(args.set)}}
+    if json_out.exists() and set(only) != set(STUDIES):
+        old = json.loads(json_out.read_text())  # partial rerun: keep the other studies
         old["studies"].update(_jsonable(res))
         old["summary"].update(_jsonable(summary))
         old["wall_s_partial"] = out["wall_s"]
         out = old
-    JSON_OUT.write_text(json.dumps(_jsonable(out), indent=1))
+    json_out.write_text(json.dumps(_jsonable(out), indent=1))
     print(json.dumps(_jsonable(summary), indent=1))
     print(f"{out.get('n_runs')} runs, {time.perf_counter() - t0:.0f} s")
     return out

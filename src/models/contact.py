@@ -426,6 +426,51 @@ def spin_balance(st_l, st_r, omega, mu, ctab):
 
 
 @inline_kernel
+def spin_step(st_l, st_r, omega, omega_n, inertia, mu, ctab):
+    """Axle spin [1/m] one step on, with the axle's inertia (``vehicle.axle_spin="inertial"``).
+
+    The spin is a state: ``I_y V dOmega/dt = -(r_l T_x,l + r_r T_x,r)`` (no traction or
+    braking), advanced by one linearly implicit Euler step linearized at ``omega``, the spin at
+    which the rail solves of this step evaluated the creep forces (the prediction
+    ``2 Omega_n - Omega_(n-1)``):
+
+        Omega_(n+1) = omega + (J (Omega_n - omega) - M) / (J + dM/dOmega),   J = I_y V / dt
+
+    ``omega_n`` is ``Omega_n`` [1/m]; ``inertia`` is ``J`` [N m^2]. The creep forces at
+    ``omega`` (the rail solves' own, no law call) are stored in ``st_l``/``st_r`` (``W_TX``,
+    ``W_TY``, ``W_MZ``), so the forces of the step are those the rail equilibrium was solved
+    with. Airborne axle: no torque, the spin is kept. With ``J -> 0`` the step becomes one
+    Newton step of :func:`spin_balance`'s balance; with ``J`` large against ``dM/dOmega`` the
+    deviation from the balance decays as ``1/(1 + dt/tau)`` per step, ``tau = I_y V/(dM/dOmega)``
+    (~2 ms at 260 km/h).
+
+    Examples
+    --------
+    Two wheels of rolling radii 0.430 and 0.431 m (as :func:`spin_balance`), the spin started
+    at the left wheel's rolling value: each step moves it part of the way to the balance:
+
+    >>> left = np.zeros(N_WSTATE)
+    >>> left[W_FN], left[W_F11], left[W_F22], left[W_R], left[W_XIX0] = 56e3, 1e7, 9e6, 0.43, 1.0
+    >>> right = left.copy()
+    >>> right[W_R] = 0.431
+    >>> om_qs = spin_balance(left.copy(), right.copy(), 1.0 / 0.43, 0.3, NO_CREEP_TABLE)
+    >>> om = 1.0 / 0.43
+    >>> for _ in range(200):  # 0.1 s at dt = 5e-4
+    ...     om = spin_step(left, right, om, om, 112.0 * 72.0 / 5e-4, 0.3, NO_CREEP_TABLE)
+    >>> bool(abs(om - om_qs) < 1e-7 * om_qs)  # to the balance's own tolerance (SPIN_TOL)
+    True
+    """
+    txl, tyl, mzl, dl = creep_forces(st_l, omega, mu, ctab)
+    txr, tyr, mzr, dr = creep_forces(st_r, omega, mu, ctab)
+    _store_forces(st_l, txl, tyl, mzl)
+    _store_forces(st_r, txr, tyr, mzr)
+    m = st_l[W_R] * txl + st_r[W_R] * txr
+    dm = st_l[W_R] * dl + st_r[W_R] * dr
+    # the slope only shapes the step (a saturated SHE slope can be negative): J keeps it > 0
+    return omega + (inertia * (omega_n - omega) - m) / (inertia + max(dm, 0.0))
+
+
+@inline_kernel
 def _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdot_l, v_eta0,
                 psidot, omega, y, y_old, inv_dt, inv_v, st, ctab):
     """Contact state at rail deflection ``y``; see :func:`rail_solve` for the symbols.

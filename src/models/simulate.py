@@ -58,6 +58,7 @@ from models.contact import (
     rail_solve,
     roll_cell,
     spin_balance,
+    spin_step,
     static_contact,
     static_contact_point,
     wheel_loads,
@@ -152,7 +153,7 @@ class Result:
 @kernel
 def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
             stop_par, xws, wsload, cp, tab, te0, tinv_de, ta0, tinv_da, n_roll, speed, inv_v,
-            inv_dt, gyro, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, y_rp, xi_w,
+            inv_dt, gyro, spin_iv, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd, y_rp, xi_w,
             w_out, acc, qv, fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta, dmp_idx, dmp_coef,
             dmp_par, dmp_st, ctab):
     """Accelerations ``acc`` of all DOFs; returns the lateral force of the car on the track [N].
@@ -170,7 +171,9 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
 
     ``omg`` (8,): the axle spins / V [1/m] of the 4 wheelsets, then their values a step before
     (updated); ``wst`` (8, N_WSTATE) per-wheel contact states (:func:`models.contact.rail_solve`);
-    ``gyro`` the axle's angular momentum I_y V / r0 [N m s].
+    ``gyro`` the axle's angular momentum I_y V / r0 [N m s]; ``spin_iv`` I_y V [kg m^3/s] with
+    ``vehicle.axle_spin="inertial"`` (the spin a state, :func:`models.contact.spin_step`), 0 for
+    the quasi-static torque balance.
     """
     n = q.shape[0]
     for j in range(n):
@@ -261,6 +264,9 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
                 rail_solve(cp, tab, te0, tinv_de, ia, ib, fa, cph, sgn * sph, sgn, e_w, z_o,
                            ed_w, zd_l, v_eta, psid, om, y_old, guess, inv_dt, inv_v, wst[w],
                            ctab)
+            if spin_iv > 0.0:  # the spin a state: one step on from the rail solves' forces
+                om = spin_step(wst[2 * i], wst[2 * i + 1], om, omg[i], spin_iv * inv_dt, mu, ctab)
+                break
             om = spin_balance(wst[2 * i], wst[2 * i + 1], om, mu, ctab)
             if wst[2 * i, W_FN] <= 0.0 and wst[2 * i + 1, W_FN] <= 0.0:
                 # airborne axle: no torque, so it keeps the last step's spin (spin_balance
@@ -313,7 +319,7 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
 
 @kernel
 def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0,
-         tinv_de, ta0, tinv_da, gyro, omega0, speed, ag, n_sub, dt, ps, ss, has_struct, trk_x0,
+         tinv_de, ta0, tinv_da, gyro, spin_iv, omega0, speed, ag, n_sub, dt, ps, ss, has_struct, trk_x0,
          trk_dx, trk_y, trk_s, has_track,
          y_rd, xi_w, s_hist, v_hist, record, scal, fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta,
          dmp_idx, dmp_coef, dmp_par, dmp_st, dmp_hist, q0, ctab):
@@ -351,7 +357,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     status = 0
     f_ext = _forces(q, v, 0.0, ag[0], ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef,
                     stop_par, xws, wsload, cp, tab, te0, tinv_de, ta0, tinv_da, n_roll, speed,
-                    inv_v, inv_dt, gyro, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd,
+                    inv_v, inv_dt, gyro, spin_iv, omg, wst, trk_x0, trk_dx, trk_y, trk_s, has_track, y_rd,
                     y_rp, xi_w, w_out, a, qv,
                     fld_x, fld_t0, fld_dt, fld_u, fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st,
                     ctab)
@@ -379,7 +385,7 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
                 v[m] = vh[m] + 0.5 * dt * a[m]  # predictor v_n + dt a_n
             f_ext = _forces(q, v, t, ag_now, ss[S_U], ss[S_V], minv, kc_ptr, kc_col, kc_val,
                             stop_idx, stop_coef, stop_par, xws, wsload, cp, tab, te0, tinv_de,
-                            ta0, tinv_da, n_roll, speed, inv_v, inv_dt, gyro, omg, wst, trk_x0,
+                            ta0, tinv_da, n_roll, speed, inv_v, inv_dt, gyro, spin_iv, omg, wst, trk_x0,
                             trk_dx, trk_y, trk_s, has_track,
                             y_rd, y_rp, xi_w, w_out, a, qv, fld_x, fld_t0, fld_dt, fld_u,
                             fld_v, fld_beta, dmp_idx, dmp_coef, dmp_par, dmp_st, ctab)
@@ -436,6 +442,11 @@ def _run(minv, kc_ptr, kc_col, kc_val, stop_idx, stop_coef, stop_par, xws, wsloa
     scal[R_MAXLIFT] = max_lift
     scal[R_NSTEPS] = n_steps
     scal[R_STATUS] = status
+
+
+def _spin_iv(vehicle: VehicleParams, speed: float) -> float:
+    """``I_y V`` [kg m^3/s] of the inertial axle spin, 0 for the quasi-static balance."""
+    return vehicle.wheelset_iy * float(speed) if vehicle.axle_spin == "inertial" else 0.0
 
 
 @inline_kernel
@@ -556,6 +567,7 @@ def car_accelerations(vehicle: VehicleParams, wheel_rail: WheelRailParams, speed
     minv = 1.0 / model.mass
     ctab = creep_table(wheel_rail)
     gyro = veh.wheelset_iy * float(speed) / wheel_rail.wheel_radius
+    spin_iv = _spin_iv(veh, speed)
     n = N_DOF
     args_static = (np.full(8, y0), np.full(8, xi0), 1.0 / r_s)
 
@@ -570,7 +582,7 @@ def car_accelerations(vehicle: VehicleParams, wheel_rail: WheelRailParams, speed
                 0.0, 0.0, 0.0, 0.0, minv, kc_ptr, kc_col, kc_val, model.stop_idx, model.stop_coef,
                 model.stop_par, model.x_wheelset, model.wheelset_load, cp, tab.data, tab.e0,
                 1.0 / tab.de, tab.a0, _inv_step(tab.da), tab.data.shape[0], float(speed),
-                1.0 / float(speed), 0.0, gyro, omg, wst, 0.0, 1.0, np.zeros(2), np.zeros(2), False,
+                1.0 / float(speed), 0.0, gyro, spin_iv, omg, wst, 0.0, 1.0, np.zeros(2), np.zeros(2), False,
                 y_rd, y_rp, xi_w, np.zeros((8, 6)), out, np.zeros(2 * n), None, 0.0, 1.0, None,
                 None, 1.0, None, None, None, None, ctab)
         return out
@@ -722,7 +734,8 @@ def simulate(
     t0 = time.perf_counter()
     _run(minv, kc_ptr, kc_col, kc_val, model.stop_idx, model.stop_coef, model.stop_par, model.x_wheelset,
          model.wheelset_load, cp, tab.data, tab.e0, 1.0 / tab.de, tab.a0, _inv_step(tab.da),
-         vehicle.wheelset_iy * float(speed) / wheel_rail.wheel_radius, 1.0 / r_s, float(speed),
+         vehicle.wheelset_iy * float(speed) / wheel_rail.wheel_radius, _spin_iv(vehicle, speed),
+         1.0 / r_s, float(speed),
          ag_run, n_sub, h, ps, ss, has_struct, trk_x0, trk_dx, trk_y, trk_s,
          has_track, y_rd, xi_w, s_hist, v_hist, histories, scal, *fld_args, *dmp_args, q0,
          creep_table(wheel_rail))

@@ -47,6 +47,7 @@ from models.units import STANDARD_GRAVITY
 from models.wheel_rail import WheelRailParams
 
 __all__ = [
+    "AXLE_SPIN_MODELS",
     "DAMPER_MODELS",
     "DOF_NAMES",
     "DamperSet",
@@ -85,6 +86,7 @@ DOF_NAMES: tuple[str, ...] = tuple(_names())
 # (https://www.hindawi.com/journals/mpe/2019/7163732/)
 _MPE2019 = "[R8] Math. Probl. Eng. 2019:7163732 Table 2"
 DAMPER_MODELS = ("linear", "maxwell")
+AXLE_SPIN_MODELS = ("quasi_static", "inertial")
 
 
 @dataclass(frozen=True)
@@ -144,6 +146,11 @@ class VehicleParams(Validated):
                                   doc="wheelset spin (polar) inertia, for the gyroscopic moments",
                                   source="assumed: Manchester benchmark wheelset (1 813 kg) value "
                                          "112 kg m^2 [R2] (as recalled); 84 kg m^2 in [R7]")
+    axle_spin: str = quantity("quasi_static", "", doc="axle spin: 'quasi_static' (torque balance "
+                              "each step) or 'inertial' (a state with wheelset_iy; issue 17: "
+                              "1.4-1.7x faster, moves limits)",
+                              source="numerical choice: docs/vehicle-model.md 'Axle spin' and "
+                                     "'Inertial axle spin'; docs/ladder-comparison-spin.md")
     # geometry
     bogie_half_distance: float = quantity(7.5, "m", 1.0, 15.0, doc="half bogie-centre distance",
                                           source="[R1] Tokunaga et al. 2021 §2.3 (15 m)")
@@ -257,6 +264,11 @@ class VehicleParams(Validated):
         if self.bogie_cg_height >= self.body_cg_height:
             self.fail("bogie_cg_height", self.bogie_cg_height,
                       f"must be below vehicle.body_cg_height={self.body_cg_height} m")
+        if self.axle_spin not in AXLE_SPIN_MODELS:
+            self.fail("axle_spin", self.axle_spin, f"must be one of {', '.join(AXLE_SPIN_MODELS)}")
+        if self.axle_spin == "inertial" and self.wheelset_iy <= 0.0:
+            self.fail("wheelset_iy", self.wheelset_iy, "kg*m^2 must be > 0 with "
+                      "vehicle.axle_spin=inertial (the spin's inertia)")
         if self.damper_model not in DAMPER_MODELS:
             self.fail("damper_model", self.damper_model, f"must be one of {', '.join(DAMPER_MODELS)}")
         if self.damper_model == "maxwell":

@@ -23,7 +23,9 @@ time estimate. This module turns them into one, from measurements:
 
 Every ``railsweep run`` that simulates at least :data:`MIN_CASES` cases writes its figures into
 a per-machine record (:func:`record_path`; one entry per machine label, study and search), and
-``railsweep plan`` reads them (:func:`estimate`). A machine without a record gets the
+``railsweep plan`` reads them (:func:`estimate`). Physics choices that change the kernel's
+cost (:data:`COST_KEYS`, e.g. ``vehicle.axle_spin=inertial``) keep entries of their own
+(:func:`cost_class`); the defaults' entries are keyed as before. A machine without a record gets the
 reference machine's figures (:data:`REFERENCE`, measured by the runs named there), and the plan
 says so.
 
@@ -111,6 +113,39 @@ REFERENCE_RUN = {"parallel_efficiency": 0.993, "startup_s": {"cold": 46.0, "warm
                  "analysis_s": {"quick": 9.5, "paper": 45.3}}
 
 
+# physics choices that change the kernel's cost per simulated second by more than the noise
+# (docs/performance.md: the creep law 2.7x, the axle spin 1.4-1.7x, the damper law); a run
+# with other than their default values keeps figures of its own
+COST_KEYS: tuple[tuple[str, str], ...] = (("vehicle", "axle_spin"), ("contact", "creep_law"),
+                                          ("vehicle", "damper_model"))
+
+
+def cost_class(cfg) -> str:
+    """The :data:`COST_KEYS` of ``cfg`` (a composed config) that differ from their defaults,
+    as ``"group.key=value"`` joined by commas; ``""`` with the defaults.
+
+    Examples
+    --------
+    >>> from sweep.config import compose
+    >>> cost_class(compose([])), cost_class(compose(["vehicle.axle_spin=inertial"]))
+    ('', 'vehicle.axle_spin=inertial')
+    """
+    from models.vehicle import VehicleParams
+    from models.wheel_rail import WheelRailParams
+
+    defaults = {"vehicle": VehicleParams(), "contact": WheelRailParams()}
+    parts = []
+    for group, key in COST_KEYS:
+        value = getattr(getattr(cfg, group), key)
+        if value != getattr(defaults[group], key):
+            parts.append(f"{group}.{key}={value}")
+    return ",".join(parts)
+
+
+def _entry_key(study: str, search: str, physics: str) -> str:
+    return f"{study}/{search}" + (f"/{physics}" if physics else "")
+
+
 def kernels_cached() -> bool:
     """Whether this code version's time loop is already compiled here (the Numba cache folder of
     :func:`models._jit.cache_dir` holds its index file): a run then starts in seconds, not a
@@ -158,7 +193,7 @@ def _load() -> dict:
 
 def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
                sweep_wall_s: float, startup_s: float, analysis_s: float | None,
-               models: str, warm: bool = True) -> Path | None:
+               models: str, warm: bool = True, physics: str = "") -> Path | None:
     """Write one run's measured figures into this machine's record.
 
     Parameters
@@ -181,6 +216,8 @@ def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
         Seconds of the analysis step, None when it did not run.
     models : str
         The models source hash.
+    physics : str
+        :func:`cost_class` of the run's config (``""``: the default physics).
 
     Returns
     -------
@@ -198,7 +235,7 @@ def record_run(studies: dict[str, dict], search: str, preset: str, workers: int,
         if s["cases"] <= 0 or s["nominal"] <= 0.0:
             continue
         per_line = s["cases"] / s["lines"] if search != "grid" and s["lines"] else None
-        entry[f"{name}/{search}"] = asdict(CostFigure(
+        entry[_entry_key(name, search, physics)] = asdict(CostFigure(
             time_factor=s["case_time"] / s["nominal"], cases_per_line=per_line,
             cases=int(s["cases"]), models=models, measured=f"{preset} preset run, {today}"))
     total = sum(s["case_time"] for s in studies.values())
@@ -269,7 +306,7 @@ class Estimate:
         return "\n".join(out)
 
 
-def estimate(plan, workers: int | None = None) -> Estimate:
+def estimate(plan, workers: int | None = None, physics: str = "") -> Estimate:
     """Predict the wall time of ``plan`` (a :class:`sweep.plan.Plan`) on this machine.
 
     Parameters
@@ -278,6 +315,9 @@ def estimate(plan, workers: int | None = None) -> Estimate:
         The plan (its studies' ``n_cases`` and nominal ``case_seconds``, its ``search``).
     workers : int, optional
         Workers of the backend (default: the number of cores).
+    physics : str
+        :func:`cost_class` of the config to run. Without figures of its own on this machine
+        the default physics' figures are used, and the source says so.
 
     Returns
     -------
@@ -289,13 +329,16 @@ def estimate(plan, workers: int | None = None) -> Estimate:
     here = f"measured on this machine ({label}) by its railsweep runs, {_shown(record_path())}"
     studies, used_ref = {}, False
     for name, sp in plan.studies.items():
-        raw = mine.get(f"{name}/{plan.search}")
+        raw = mine.get(_entry_key(name, plan.search, physics))
+        note = ""
+        if physics and raw is None:  # not measured with these choices: the defaults' figure
+            raw, note = mine.get(_entry_key(name, plan.search, "")), f" (not measured with {physics})"
         try:
             fig = CostFigure(**raw) if isinstance(raw, dict) else None
         except TypeError:  # an entry of another record layout: as if not measured
             fig = None
         if fig is not None:
-            src = f"this machine, {fig.measured}, {fig.cases:,} cases"
+            src = f"this machine, {fig.measured}, {fig.cases:,} cases{note}"
         elif (name, plan.search) in REFERENCE:
             fig, used_ref = REFERENCE[(name, plan.search)], True
             src = f"reference machine, {fig.measured}"

@@ -2,7 +2,9 @@
 
 The wheelset's spin is not a DOF: each step it is the spin at which the longitudinal creep
 torques of its two wheels cancel about the axle (:func:`models.contact.spin_balance`). These
-tests check that law on single wheelsets and in whole-car runs.
+tests check that law on single wheelsets and in whole-car runs, and the alternative
+``vehicle.axle_spin="inertial"`` (:func:`models.contact.spin_step`: the spin a state with the
+wheelset's inertia).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from models.contact import (
     W_R,
     W_SG,
     W_TX,
+    W_TY,
     W_XIX0,
     contact_arrays,
     creep_forces,
@@ -30,6 +33,7 @@ from models.contact import (
     rail_solve,
     roll_cell,
     spin_balance,
+    spin_step,
     spin_update,
     static_contact,
 )
@@ -184,3 +188,84 @@ def test_gyroscopic_moments_need_spin_inertia():
     assert a.max_lateral == pytest.approx(b.max_lateral, rel=0.2)
     assert math.isclose(VehicleParams().wheelset_iy, 112.0)
     assert C_B0 >= 0 and C_R0 >= 0 and W_TX >= 0
+
+
+# --- vehicle.axle_spin="inertial": the spin a state with the wheelset's inertia (issue 17) ---
+
+def _torque(left, right, om, mu):
+    """Axle torque r_l T_x,l + r_r T_x,r [N m] at spin ``om``, by fresh law calls."""
+    tl = creep_forces(left, om, mu, CT)[0]
+    tr = creep_forces(right, om, mu, CT)[0]
+    return left[W_R] * tl + right[W_R] * tr
+
+
+@pytest.mark.parametrize("t_end", [4e-3, 8e-3])
+def test_inertial_spin_relaxes_as_the_axle_equation_under_step_refinement(t_end):
+    """Tread contact (3 mm, unsaturated): from a spin off the balance, the deviation decays as
+    exp(-t/tau), tau = I_y V / (dM/dOmega), the solution of I_y V dOmega/dt = -M linearized;
+    the backward-Euler steps converge to it at first order as dt is refined."""
+    left, right, cp, rs = _wheelset(0.003)
+    mu = cp[C_MU]
+    om_qs = spin_balance(left.copy(), right.copy(), 1.0 / rs, mu, CT)
+    iv = VehicleParams().wheelset_iy * V
+    h = 1e-6 * om_qs
+    slope = (_torque(left, right, om_qs + h, mu) - _torque(left, right, om_qs - h, mu)) / (2 * h)
+    tau = iv / slope
+    assert 1e-3 < tau < 1e-2  # ~2-3 ms at 260 km/h (docs/vehicle-model.md)
+    om0 = om_qs * (1.0 + 2e-5)  # small: the torque stays linear in the spin
+    errs = []
+    for dt in (5e-4, 2.5e-4, 1.25e-4):
+        om = om0
+        for _ in range(round(t_end / dt)):
+            om = spin_step(left, right, om, om, iv / dt, mu, CT)
+        exact = math.exp(-t_end / tau)
+        errs.append(abs((om - om_qs) / (om0 - om_qs) - exact))
+    assert errs[2] < errs[1] < errs[0]
+    assert errs[0] / errs[2] == pytest.approx(4.0, rel=0.25)  # first order
+    assert errs[2] < 0.02
+
+
+def test_inertial_spin_applies_the_rail_solves_own_forces():
+    """The step stores the creep forces the rail solves were evaluated with, bit for bit, so
+    the rail equilibrium they reached holds for the forces the car gets (the quasi-static
+    balance moves T_y after the solves and redoes them only beyond SPIN_FORCE_TOL)."""
+    for u in (0.003, 0.0085):
+        left, right, cp, rs = _wheelset(u)
+        om = 1.0 / rs  # the spin the rail solves of _wheelset used
+        spin_step(left, right, om, om, 112.0 * V / 5e-4, cp[C_MU], CT)
+        for st in (left, right):
+            assert st[W_TY] == st[W_FY]
+        lq, rq, _, _ = _wheelset(u)
+        spin_balance(lq, rq, om, cp[C_MU], CT)
+        assert lq[W_TY] != lq[W_FY]  # the balanced spin is another spin
+
+
+def test_inertial_spin_of_an_airborne_axle_is_kept():
+    left, right, cp, rs = _wheelset(0.0)
+    left[W_FN] = right[W_FN] = 0.0
+    assert spin_step(left, right, 2.4, 2.3, 1e7, cp[C_MU], CT) == 2.3
+
+
+def test_car_with_inertial_spin_converges_and_agrees_below_saturation():
+    """Whole car: at rest relative to the rails no creep arises; a 10 mrad kink (tread and
+    light flange contact) gives the quasi-static result to 1 %, and a 15 mrad kink converges
+    under dt refinement (5e-4 -> 2.5e-4 s) to 1e-3 in the largest lateral displacement."""
+    spin = VehicleParams(axle_spin="inertial")
+    r = simulate(spin, P, None, np.zeros(201), 0.01, V, histories=True)
+    assert np.max(np.abs(r.histories["Tx"])) < 1.0
+    n = int(60.0 / V / 0.01) + 1
+    tp10 = TrackParams(shape="single", angle_mrad=10.0, boundary_position=15.0)
+    a = simulate(spin, P, None, np.zeros(n), 0.01, V, tp10)
+    b = simulate(VehicleParams(), P, None, np.zeros(n), 0.01, V, tp10)
+    assert a.max_lateral != b.max_lateral
+    assert a.max_lateral == pytest.approx(b.max_lateral, rel=0.01)
+    tp15 = TrackParams(shape="single", angle_mrad=15.0, boundary_position=15.0)
+    c = simulate(spin, P, None, np.zeros(n), 0.01, V, tp15, histories=True)
+    d = simulate(spin, P, None, np.zeros(n), 0.01, V, tp15, dt=2.5e-4)
+    assert not c.derailed and c.status == "ok"
+    assert c.max_lateral == pytest.approx(d.max_lateral, rel=1e-3)
+    # the flange's larger rolling radius: the axle's spin falls, slower than the balance would
+    # let it (torque-limited by saturation), so the axle's two T_x do not cancel at impact
+    tx = c.histories["Tx"][np.all(np.isfinite(c.histories["Tx"]), axis=1)]
+    net = np.max(np.abs(tx[:, 0::2] + tx[:, 1::2]))
+    assert net > 0.2 * np.max(np.abs(tx))

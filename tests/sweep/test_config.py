@@ -36,6 +36,13 @@ def test_defaults_compose_and_hash_is_stable():
     assert compose(["structure.feq=2.0"]).hash != a.hash
 
 
+def test_axle_spin_defaults_to_the_balance_and_changes_the_hash():
+    a = compose([])
+    assert a.vehicle.axle_spin == "quasi_static"
+    b = compose(["vehicle.axle_spin=inertial"])
+    assert b.vehicle.axle_spin == "inertial" and b.hash != a.hash
+
+
 def test_khy_linear_and_overrides_reach_the_dataclass():
     cfg = compose(["structure.khy=linear", "structure.feq=2.5"])
     assert cfg.structure.is_linear
@@ -58,6 +65,10 @@ def test_khy_linear_and_overrides_reach_the_dataclass():
         (["contact.creep_law=default", "contact.contact_mechanics=constant"], ParameterError,
          ["contact.creep_law='default'", "contact_mechanics=hertz"]),
         (["structure.khmax_ratio=0.5"], ParameterError, ["structure.khmax_ratio=0.5", "[1, 5]"]),
+        (["vehicle.axle_spin=fast"], ParameterError, ["vehicle.axle_spin='fast'", "quasi_static",
+                                                       "inertial"]),
+        (["vehicle.axle_spin=inertial", "vehicle.wheelset_iy=0"], ParameterError,
+         ["vehicle.wheelset_iy=0.0", "kg*m^2", "> 0", "axle_spin=inertial"]),
         (["contact.derailment_displacement=0.2"], ParameterError,
          ["contact.derailment_displacement=0.2 m", "[0.03, 0.14] m"]),
         (["contact.derailment_displacement=0.1"], ParameterError,

@@ -126,3 +126,30 @@ def test_a_real_run_writes_the_record_that_the_plan_reads(record, tmp_path, monk
     measured = sum(entry[f"{n}/grid"]["time_factor"] * sp.n_cases * sp.case_seconds
                    for n, sp in build(grid)[1].studies.items())
     assert est.core_seconds == pytest.approx(measured)
+
+
+def test_physics_choices_that_change_the_cost_keep_their_own_figures(record):
+    """A run with vehicle.axle_spin=inertial (1.4-1.7x faster kernel) records apart from the
+    default physics; a plan with it uses its figures, else the defaults' and says so."""
+    from sweep.config import compose
+
+    assert cost.cost_class(compose([])) == ""
+    phys = cost.cost_class(compose(["vehicle.axle_spin=inertial", "contact.creep_law=she"]))
+    assert phys == "vehicle.axle_spin=inertial,contact.creep_law=she"
+    p = _quick_plan()
+
+    def studies(factor):
+        return {name: {"cases": sp.n_cases, "case_time": factor * sp.n_cases * sp.case_seconds,
+                       "nominal": sp.n_cases * sp.case_seconds, "lines": sp.n_lines}
+                for name, sp in p.studies.items()}
+
+    cost.record_run(studies(4.0), "grid", "quick", 2, 100.0, 5.0, None, "abc")
+    before = cost.estimate(p, workers=2, physics=phys)
+    assert all(f"not measured with {phys}" in s["source"] for s in before.studies.values())
+    cost.record_run(studies(2.0), "grid", "quick", 2, 100.0, 5.0, None, "abc", physics=phys)
+    fast = cost.estimate(p, workers=2, physics=phys)
+    default = cost.estimate(p, workers=2)
+    assert fast.core_seconds == pytest.approx(0.5 * default.core_seconds)
+    assert default.core_seconds == pytest.approx(before.core_seconds)
+    keys = json.loads(record.read_text())["machines"][cost.machine_label()]
+    assert f"vibration/grid/{phys}" in keys and "vibration/grid" in keys

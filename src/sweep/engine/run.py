@@ -192,10 +192,11 @@ def run(overrides: list[str], quiet: bool = False, model: str | None = None) -> 
     if math.isfinite(t_done) and contexts[owners[0]].model == DEFAULT_MODEL:
         try:  # the record only feeds railsweep plan: a failure here must not fail a finished run
             from models._jit import SOURCE_HASH
-            from sweep.cost import record_run
+            from sweep.cost import cost_class, record_run
 
             record_run(by_study, cfg.search, cfg.preset.name, workers, t_done - t_dispatch,
-                       t_dispatch - t_start, analysis_s, str(SOURCE_HASH), warm=warm)
+                       t_dispatch - t_start, analysis_s, str(SOURCE_HASH), warm=warm,
+                       physics=cost_class(cfg))
         except Exception as exc:  # noqa: BLE001
             print(f"railsweep run: the cost record was not updated ({type(exc).__name__}: "
                   f"{exc})".splitlines()[0], file=sys.stderr)
