@@ -38,6 +38,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import json
 import math
@@ -130,14 +131,11 @@ def cost_class(cfg) -> str:
     >>> cost_class(compose([])), cost_class(compose(["vehicle.axle_spin=inertial"]))
     ('', 'vehicle.axle_spin=inertial')
     """
-    from models.vehicle import VehicleParams
-    from models.wheel_rail import WheelRailParams
-
-    defaults = {"vehicle": VehicleParams(), "contact": WheelRailParams()}
     parts = []
     for group, key in COST_KEYS:
-        value = getattr(getattr(cfg, group), key)
-        if value != getattr(defaults[group], key):
+        params = getattr(cfg, group)
+        value = getattr(params, key)
+        if value != {f.name: f.default for f in dataclasses.fields(params)}[key]:
             parts.append(f"{group}.{key}={value}")
     return ",".join(parts)
 
