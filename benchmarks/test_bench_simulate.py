@@ -57,3 +57,20 @@ def test_bench_simulate_30s_axle_spin(benchmark, axle_spin):
            f"(target <= {TARGET_S} s); kernel {result.wall_time:.3f} s, {ns_per_step:.0f} ns/step",
            run_min_s=t, kernel_s_per_30s_run=result.wall_time, ns_per_step=ns_per_step,
            n_steps=result.n_steps)
+
+
+@pytest.mark.parametrize("axle_spin", ["quasi_static", "inertial"])
+@pytest.mark.parametrize("creep_table", ["cubic", "linear"])
+def test_bench_simulate_30s_creep_table(benchmark, creep_table, axle_spin):
+    """The nonlinear-structure run with each reading of the default law's table (issue 31
+    item 4): ``linear`` (16 nodes, polynomial atan2) against ``cubic`` (64 nodes, libm)."""
+    warmup()
+    sp = StructureParams(khy=0.3, feq=2.0)
+    veh, wr = VehicleParams(axle_spin=axle_spin), WheelRailParams(creep_table=creep_table)
+    result, t = timed(benchmark, simulate, veh, wr, sp, _input(), DT_IN, SPEED, rounds=9)
+    assert result.status == "ok" and not result.derailed
+    ns_per_step = result.wall_time / result.n_steps * 1e9
+    report(benchmark, f"simulate 30 s @260 km/h (nonlinear, creep_table={creep_table}, "
+           f"axle_spin={axle_spin}): {t:.3f} s (target <= {TARGET_S} s); kernel "
+           f"{result.wall_time:.3f} s, {ns_per_step:.0f} ns/step", run_min_s=t,
+           kernel_s_per_30s_run=result.wall_time, ns_per_step=ns_per_step, n_steps=result.n_steps)

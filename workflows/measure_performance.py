@@ -15,6 +15,9 @@ previous figures, with their date and machine) and rendered to ``docs/performanc
   (``sweep.plan.COST_PER_SIM_SECOND``); and ``railsweep plan``'s prediction made before the run
   (``sweep.cost``, from this machine's record of earlier runs) against the measured wall time;
 * ``tests``: the README's test command, ``pytest``, with its counts and wall time (JUnit XML).
+
+Hand-entered parts (``profile``, ``levers``, ``kernel31``, ``paper``: measurements made by the
+workflows they name) are kept in the JSON as they are and rendered with the rest.
 """
 
 from __future__ import annotations
@@ -179,13 +182,21 @@ def render(data: dict) -> str:
         for row in pr["rows"]:
             out.append(f"| {row} | " + " | ".join(_num(c[row]) for c in pr["columns"]) + " |")
         out.extend(["", pr["reading"], ""])
+    def text_table(title: str, part: dict, columns: dict[str, str]) -> None:
+        """A hand-entered part: its ``how``, a table of ``rows`` and its ``reading``."""
+        out.extend([f"## {title}", "", part["how"], "", "| " + " | ".join(columns.values()) + " |",
+                    "|" + "---|" * len(columns)])
+        for r in part["rows"]:
+            out.append("| " + " | ".join(str(r[c]) for c in columns) + " |")
+        out.extend(["", part["reading"], ""])
+
     if "levers" in data:
-        lv = data["levers"]
-        out.extend(["## Levers (issue 17), each measured", "", lv["how"], "",
-                    "| lever | kernel ratio | limit ladders | verdict |", "|---|---|---|---|"])
-        for r in lv["rows"]:
-            out.append(f"| {r['lever']} | {r['ratio']} | {r['ladders']} | {r['verdict']} |")
-        out.extend(["", lv["reading"], ""])
+        text_table("Levers (issue 17), each measured", data["levers"],
+                   {"lever": "lever", "ratio": "kernel ratio", "ladders": "limit ladders",
+                    "verdict": "verdict"})
+    if "kernel31" in data:
+        text_table("Kernel work (issue 31), each measured", data["kernel31"],
+                   {"what": "what", "measured": "measured", "reading": "reading"})
     if "paper" in data:
         pa = data["paper"]
         out.extend(["## Paper scale (`railsweep run preset=paper search=adaptive`)", "", pa["how"],

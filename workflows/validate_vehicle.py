@@ -82,6 +82,9 @@ def eq2(T: float) -> float:
 # config overrides applied to every case (``--set``; e.g. ``vehicle.axle_spin=inertial``); set
 # before the first case (``_base`` caches per process)
 OVERRIDES: list[str] = []
+# integrator step of every case that names none (``--dt``; e.g. 1.25e-4, the converged
+# reference of docs/performance.md); None: the model's default
+DT_OVERRIDE: list[float | None] = [None]
 
 
 @functools.cache
@@ -126,7 +129,7 @@ def run_case(case: dict, x: float, histories: bool = False):
 
     veh, wr = _params(case["vehicle"], case.get("veh_over", ()), case.get("wr_over", ()))
     speed = case.get("speed_kmh", V_REF_KMH) / 3.6
-    dt = case.get("dt")
+    dt = case.get("dt") or DT_OVERRIDE[0]
     if case["kind"] == "sine":
         ag, dti = _sine(case["freq"], x)
         return simulate(veh, wr, _structure(case.get("structure", tuple(STIFF.items()))), ag, dti, speed,
@@ -594,12 +597,16 @@ def main(argv=None) -> dict:
                     help="config override for every case (repeatable), e.g. "
                          "vehicle.axle_spin=inertial; the record then goes to --out only, "
                          "without figures")
+    ap.add_argument("--dt", type=float, default=None,
+                    help="integrator step [s] of every case that names none (a convergence "
+                         "reference, e.g. 1.25e-4); the record then goes to --out only")
     ap.add_argument("--out", default=None, help=f"JSON record (default {JSON_OUT.relative_to(ROOT)})")
     args = ap.parse_args(argv)
     OVERRIDES[:] = args.set
+    DT_OVERRIDE[0] = args.dt
     json_out = Path(args.out) if args.out else JSON_OUT
-    if args.set and not args.out:
-        ap.error("--set needs --out (the default record is the default configuration's)")
+    if (args.set or args.dt) and not args.out:
+        ap.error("--set and --dt need --out (the default record is the default configuration's)")
     if args.set:
         _base("A")  # a bad override fails here, before any run
     only = [s for s in args.only.split(",") if s]
@@ -616,7 +623,7 @@ def main(argv=None) -> dict:
     for r in results:
         res.setdefault(r["study"], []).append(r)
     summary = summarise(res)
-    if not args.set:  # figures and the mechanism histories are the default record's
+    if not (args.set or args.dt):  # figures and the mechanism histories are the default record's
         FIG.mkdir(parents=True, exist_ok=True)
         if "calibration" in res:
             fig_calibration(res)
@@ -634,7 +641,7 @@ def main(argv=None) -> dict:
            "settings": {"speed_kmh": V_REF_KMH, "sine": "3+5+3 cycles, linear taper, tail 2 s, dt_in 0.01 s",
                         "ladders": {"sine": SINE_STEP, "kink_mrad": KINK_STEP, "pga": PGA_STEP},
                         "refine": "bisection to ladder/8", "before": BEFORE,
-                        "overrides": list(args.set)}}
+                        "overrides": list(args.set), "dt": args.dt}}
     if json_out.exists() and set(only) != set(STUDIES):
         old = json.loads(json_out.read_text())  # partial rerun: keep the other studies
         old["studies"].update(_jsonable(res))

@@ -81,6 +81,7 @@ from models.creep import (
     FASTSIM_NX,
     FASTSIM_NY,
     LAW_DEFAULT,
+    LAW_DEFAULT_LINEAR,
     LAW_FASTSIM_PARABOLIC,
     LAW_POLACH,
     LAW_SHE,
@@ -88,6 +89,7 @@ from models.creep import (
     fastsim_forces,
     polach_forces,
     table_forces,
+    table_forces_linear,
 )
 from models.wheel_rail import (
     T_A1,
@@ -245,6 +247,8 @@ def law_forces(law, fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu, ctab):
     """
     if law == LAW_DEFAULT:
         return table_forces(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, ctab)
+    if law == LAW_DEFAULT_LINEAR:
+        return table_forces_linear(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, ctab)
     if law == LAW_POLACH:
         return polach_forces(fn, a, b, f11, f22, f23, f33, xix, xiy, phi, mu)
     l1 = 8.0 * a * a * b / (3.0 * f11)
@@ -852,7 +856,8 @@ def _static_state(p: WheelRailParams, load: float) -> np.ndarray:
 
 def creep_table(p: WheelRailParams) -> np.ndarray:
     """The creep-law table the kernels take for ``p.creep_law`` (:func:`models.creep.default_table`
-    for ``default``, :data:`NO_CREEP_TABLE` for the laws that read none).
+    for ``default``, or its refined :func:`models.creep.linear_table` with
+    ``creep_table="linear"``; :data:`NO_CREEP_TABLE` for the laws that read none).
 
     Examples
     --------
@@ -860,11 +865,13 @@ def creep_table(p: WheelRailParams) -> np.ndarray:
     True
     >>> creep_table(WheelRailParams()).shape  # the default law's FASTSIM table
     (12, 25, 16, 21, 4)
+    >>> creep_table(WheelRailParams(creep_table="linear")).shape  # refined 2x in the angles
+    (12, 25, 27, 37, 4)
     """
     if p.creep_law == "default":
-        from models.creep import default_table
+        from models.creep import default_table, linear_table
 
-        return default_table()
+        return linear_table() if p.creep_table == "linear" else default_table()
     return NO_CREEP_TABLE
 
 
@@ -909,6 +916,7 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
     cp[C_DZ0] = dz0
     cp[C_Z0] = zeta0
     cp[C_B0] = p.contact_half_distance
-    cp[C_LAW] = LAWS[p.creep_law]
+    cp[C_LAW] = (LAWS["default_linear"] if p.creep_law == "default" and p.creep_table == "linear"
+                 else LAWS[p.creep_law])
     cp[C_DERAIL] = p.derailment_displacement
     return cp

@@ -24,7 +24,10 @@ Laws (:data:`LAWS`; kernels take the integer codes ``LAW_*``):
   same with Kalker's parabolic bound ``mu 2N/(pi ab) (1 - x^2/a^2 - y^2/b^2)``. The reference.
 * ``"polach"`` — Polach's method [R18] with its spin term.
 * ``"default"`` — FASTSIM (elliptic) precomputed on a table of normalised creepages and
-  ``b/a`` and interpolated (the idea of Kalker's USETAB); :func:`default_table`.
+  ``b/a`` and interpolated (the idea of Kalker's USETAB); :func:`default_table`, read cubically
+  in the two angles (:func:`table_forces`) or, with ``contact.creep_table=linear`` (code
+  ``"default_linear"``), multilinearly with exact slopes (:func:`table_forces_linear`,
+  :func:`table_forces_linear_jac`; issue 31).
 
 Accuracy and cost of each law: docs/creep.md.
 """
@@ -52,17 +55,22 @@ __all__ = [
     "default_table",
     "fastsim_forces",
     "kalker_f",
+    "linear_table",
     "polach_forces",
     "she_forces",
+    "atan2_right",
     "table_forces",
+    "table_forces_linear",
+    "table_forces_linear_jac",
     "tangential_forces",
 ]
 
-LAW_SHE, LAW_FASTSIM, LAW_POLACH, LAW_DEFAULT, LAW_FASTSIM_PARABOLIC = range(5)
-# name -> kernel code
-LAWS: dict[str, int] = {"default": LAW_DEFAULT, "fastsim": LAW_FASTSIM,
-                        "fastsim_parabolic": LAW_FASTSIM_PARABOLIC, "polach": LAW_POLACH,
-                        "she": LAW_SHE}
+LAW_SHE, LAW_FASTSIM, LAW_POLACH, LAW_DEFAULT, LAW_FASTSIM_PARABOLIC, LAW_DEFAULT_LINEAR = range(6)
+# name -> kernel code ("default_linear": the default law's table read multilinearly,
+# contact.creep_table=linear)
+LAWS: dict[str, int] = {"default": LAW_DEFAULT, "default_linear": LAW_DEFAULT_LINEAR,
+                        "fastsim": LAW_FASTSIM, "fastsim_parabolic": LAW_FASTSIM_PARABOLIC,
+                        "polach": LAW_POLACH, "she": LAW_SHE}
 
 # FASTSIM grid of the "fastsim" laws: strips across y, cells along x per strip (both cosine
 # spaced). With the exact slip-direction step (see _fastsim_unit) the error falls as 1/n^2:
@@ -511,6 +519,44 @@ def default_table() -> np.ndarray:
     return _TABLE[0]
 
 
+_LINEAR_TABLE: list[np.ndarray] = []
+
+
+def _midpoints(t: np.ndarray, axis: int) -> np.ndarray:
+    """Refine a ghost-padded axis of ``t`` 2x by its Catmull-Rom midpoints; drop the ghosts."""
+    t = np.moveaxis(t, axis, 0)
+    n = t.shape[0] - 2  # interior nodes
+    out = np.empty((2 * n - 1, *t.shape[1:]))
+    out[0::2] = t[1:n + 1]
+    # Catmull-Rom at w = 1/2: (-1, 9, 9, -1)/16 (:func:`_catmull_rom`)
+    out[1::2] = (-t[0:n - 1] + 9.0 * t[1:n] + 9.0 * t[2:n + 1] - t[3:n + 2]) / 16.0
+    return np.moveaxis(out, 0, axis)
+
+
+def linear_table() -> np.ndarray:
+    """The table of :func:`table_forces_linear`: :func:`default_table` refined 2x in its two
+    angles by the cubic reading's own midpoints, without ghosts; built on first use from the
+    default table (no FASTSIM call) and kept per process.
+
+    Shape ``(TAB_NZ, TAB_NT, 2 TAB_NTH - 1, 2 TAB_NB - 1, 4)`` (2.7 MB), C-contiguous,
+    read-only. Its nodes are exactly what :func:`table_forces` reads there, so the multilinear
+    reading departs from the cubic one only inside the finer cells.
+
+    Examples
+    --------
+    >>> lt = linear_table()
+    >>> lt.shape == (TAB_NZ, TAB_NT, 2 * TAB_NTH - 1, 2 * TAB_NB - 1, 4)
+    True
+    >>> bool(np.array_equal(lt[:, :, ::2, ::2], default_table()[:, :, 1:-1, 1:-1]))
+    True
+    """
+    if not _LINEAR_TABLE:
+        out = np.ascontiguousarray(_midpoints(_midpoints(default_table(), 2), 3))
+        out.setflags(write=False)
+        _LINEAR_TABLE.append(out)
+    return _LINEAR_TABLE[0]
+
+
 @inline_kernel
 def _catmull_rom(w):
     w2 = w * w
@@ -600,6 +646,258 @@ def table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
 
 
 # ---------------------------------------------------------------------------------------------
+# The table read multilinearly, with its derivatives (issue 31 item 4)
+# ---------------------------------------------------------------------------------------------
+# Abramowitz & Stegun 4.4.49: atan(a) = a (1 + sum_k c_k a^(2k)) + eps, |eps| <= 2e-8 on [0, 1]
+_ATAN_C = (-0.3333314528, 0.1999355085, -0.1420889944, 0.1065626393, -0.0752896400,
+           0.0429096138, -0.0161657367, 0.0028662257)
+_ATAN_C1, _ATAN_C2, _ATAN_C3, _ATAN_C4, _ATAN_C5, _ATAN_C6, _ATAN_C7, _ATAN_C8 = _ATAN_C
+
+
+@inline_kernel
+def atan2_right(y, x):
+    """``atan2(y, x)`` for ``x >= 0`` [rad] by a polynomial, within 2e-8 rad of libm.
+
+    The half plane the table's two angles live in (``x = u_x >= 0`` or ``x = v_s >= 0`` after
+    the law's reflections). Octant reduction to ``a = min/max in [0, 1]``, then Abramowitz &
+    Stegun 4.4.49 (a degree-17 odd polynomial, ``|error| <= 2e-8``); about a third of a libm
+    ``atan2`` call (docs/creep.md, "Multilinear table").
+
+    References
+    ----------
+    [R40] Abramowitz & Stegun 1964, eq. 4.4.49.
+
+    Examples
+    --------
+    >>> bool(abs(atan2_right(1.0, 3.0) - math.atan2(1.0, 3.0)) < 2e-8)
+    True
+    >>> atan2_right(-2.0, 0.0) == -0.5 * math.pi, atan2_right(0.0, 0.0)
+    (True, 0.0)
+    """
+    ay = abs(y)
+    if ay <= x:
+        if x <= 0.0:
+            return 0.0
+        a = ay / x
+        swap = False
+    else:
+        a = x / ay
+        swap = True
+    s = a * a
+    p = a * (1.0 + s * (_ATAN_C1 + s * (_ATAN_C2 + s * (_ATAN_C3 + s * (_ATAN_C4 + s * (
+        _ATAN_C5 + s * (_ATAN_C6 + s * (_ATAN_C7 + s * _ATAN_C8))))))))
+    if swap:
+        p = 0.5 * math.pi - p
+    return -p if y < 0.0 else p
+
+
+@inline_kernel
+def _linear_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
+    """Normalised creepages, reflections and the table cell of :func:`table_forces_linear`.
+
+    Returns ``(ok, mun, sgx, sgy, ux, uy, vs, rt, r, rho, kap, i0, i1, i2, i3, w0, w1, w2, w3,
+    clamp3)``; ``ok`` is 0 for a contact without force, -1 for a table of the wrong shape.
+    """
+    nz, nt, nth, nb = table.shape[0], table.shape[1], table.shape[2], table.shape[3]
+    if normal_force <= 0.0 or mu <= 0.0 or a <= 0.0 or b <= 0.0:
+        return 0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0.0, 0.0, 0.0, 0.0, True
+    if nz < 2 or nt < 2 or nth < 2 or nb < 2:
+        return -1, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0.0, 0.0, 0.0, 0.0, True
+    mun = mu * normal_force
+    ux = 0.25 * math.pi * f11 * xi_x / mun
+    uy = 0.25 * math.pi * f22 * xi_y / mun
+    us = 8.0 / 3.0 * f23 * phi / mun
+    sgy = 1.0
+    if us < 0.0:
+        us = -us
+        uy = -uy
+        sgy = -1.0
+    sgx = 1.0
+    if ux < 0.0:
+        ux = -ux
+        sgx = -1.0
+    rho = b / a
+    rho_t = min(rho, TAB_ZMAX / (1.0 - TAB_ZMAX))
+    kap = _tab_kappa(rho_t)
+    vs = kap * us
+    rt = math.sqrt(ux * ux + uy * uy)
+    r = math.sqrt(rt * rt + vs * vs)
+    uz = rho_t / (1.0 + rho_t) / TAB_ZMAX * (nz - 1)
+    ut = r / (1.0 + r) * (nt - 1)
+    uth = atan2_right(rt, vs) * (2.0 / math.pi) * (nth - 1)
+    ub = (atan2_right(uy, ux) / math.pi + 0.5) * (nb - 1)
+    i0 = min(int(uz), nz - 2)
+    i1 = min(int(ut), nt - 2)
+    i2 = min(int(uth), nth - 2)
+    i3 = min(max(int(ub), 0), nb - 2)
+    w3 = ub - i3
+    clamp3 = not (0.0 <= w3 <= 1.0)
+    w3 = min(max(w3, 0.0), 1.0)
+    return (1, mun, sgx, sgy, ux, uy, vs, rt, r, rho, kap, i0, i1, i2, i3, uz - i0, ut - i1,
+            uth - i2, w3, clamp3)
+
+
+@inline_kernel
+def table_forces_linear(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table):
+    """The ``"default"`` law's table read multilinearly: ``(F_x, F_y, M_z)`` on the wheel.
+
+    The normalisation of :func:`table_forces`, read from :func:`linear_table` (the default
+    table refined 2x in the two angles by its own cubic midpoints) linearly in all four axes
+    (16 nodes, not 64), with the angles from :func:`atan2_right`. Against the cubic reading on
+    law inputs captured from the kernel: 0.1 % of ``mu N`` at p95 (the test
+    ``test_multilinear_table_against_cubic_on_kernel_inputs``; docs/creep.md). Its slopes are
+    :func:`table_forces_linear_jac`'s.
+
+    References
+    ----------
+    [R33] Kalker 1982 (FASTSIM); docs/creep.md.
+
+    Examples
+    --------
+    CONTACT's example (exact ``F_y = -14.94 kN``, ``M_z = -48.2 N m``; the cubic reading
+    gives -14.57 kN and -44.50 N m):
+
+    >>> f11, f22, f23, f33 = kalker_f(8e-3, 4e-3, 8.2e10, 0.28)
+    >>> fx, fy, mz = table_forces_linear(82e3, 8e-3, 4e-3, f11, f22, f23, 0.0, -6.25e-4, 0.625,
+    ...                                  0.3, linear_table())
+    >>> round(fy / 1e3, 2), round(mz, 2)
+    (-14.57, -44.45)
+    """
+    (ok, mun, sgx, sgy, ux, uy, vs, rt, r, rho, kap, i0, i1, i2, i3, w0, w1, w2, w3,
+     clamp3) = _linear_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table)
+    if ok <= 0 or r <= 0.0:
+        return (math.nan, math.nan, math.nan) if ok < 0 else (0.0, 0.0, 0.0)
+    o0 = 0.0
+    o1 = 0.0
+    o2 = 0.0
+    o3 = 0.0
+    for c0 in range(2):
+        v0 = w0 if c0 else 1.0 - w0
+        for c1 in range(2):
+            v1 = v0 * (w1 if c1 else 1.0 - w1)
+            for c2 in range(2):
+                v2 = v1 * (w2 if c2 else 1.0 - w2)
+                for c3 in range(2):
+                    v = v2 * (w3 if c3 else 1.0 - w3)
+                    k0, k1, k2, k3 = i0 + c0, i1 + c1, i2 + c2, i3 + c3
+                    o0 += v * table[k0, k1, k2, k3, 0]
+                    o1 += v * table[k0, k1, k2, k3, 1]
+                    o2 += v * table[k0, k1, k2, k3, 2]
+                    o3 += v * table[k0, k1, k2, k3, 3]
+    tt = mun * r / (1.0 + r)
+    return sgx * tt * o0, sgy * tt * o1, sgy * tt * (a * o2 - b * rho * o3)
+
+
+@inline_kernel
+def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table, jac):
+    """:func:`table_forces_linear` and its exact slopes: ``jac[i, j] = dF_i / dc_j`` with
+    ``F = (F_x, F_y, M_z)`` [N, N, N m] and ``c = (xi_x, xi_y, phi)`` [1, 1, 1/m].
+
+    The slopes of the multilinear reading inside its table cell (piecewise constant in the
+    cell's coordinates, carried through the normalisation and the two angles analytically), so
+    a Newton iteration on the law sees the function it evaluates. At the spin pole (no
+    translation creepage) the polar reading is only Lipschitz (a cone): the slope in ``xi_x``
+    is the one along the azimuth 0, the slope in ``xi_y`` is left 0; on the reflection plane
+    ``xi_x = 0`` the reading is even in ``xi_x`` with a kink, and its slopes are one-sided
+    (0 exactly at ``xi_x = 0``). ``jac`` (3, 3) is filled;
+    the forces are returned. Zero force (lifted wheel, ``mu = 0``, no creepage): zero slopes
+    except at zero creepage, where the linear theory's ``-f11``, ``-f22``, ``-f23`` and ``f23``
+    stand (the table's first node holds them).
+
+    Examples
+    --------
+    At small creepage the slopes are Kalker's linear coefficients, to the table's 0.15 %:
+
+    >>> f11, f22, f23, f33 = kalker_f(6e-3, 5e-3, 8.2e10, 0.28)
+    >>> jac = np.zeros((3, 3))
+    >>> _ = table_forces_linear_jac(56e3, 6e-3, 5e-3, f11, f22, f23, 1e-7, 0.0, 0.0, 0.3,
+    ...                             linear_table(), jac)
+    >>> round(float(jac[0, 0] / -f11), 2)
+    1.0
+    """
+    for i in range(3):
+        for j in range(3):
+            jac[i, j] = 0.0
+    (ok, mun, sgx, sgy, ux, uy, vs, rt, r, rho, kap, i0, i1, i2, i3, w0, w1, w2, w3,
+     clamp3) = _linear_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table)
+    if ok < 0:
+        return math.nan, math.nan, math.nan
+    if ok == 0 or r <= 0.0:
+        if ok > 0:  # zero creepage: the linear theory (the table's t = 0 node)
+            jac[0, 0] = -f11
+            jac[1, 1] = -f22
+            jac[1, 2] = -f23
+            jac[2, 1] = f23
+        return 0.0, 0.0, 0.0
+    nt, nth, nb = table.shape[1], table.shape[2], table.shape[3]
+    inv1r = 1.0 / (1.0 + r)
+    tt = r * inv1r
+    dtt = inv1r * inv1r  # d tt / d r
+    dut = (nt - 1) * dtt  # d u_t / d r
+    kth = (2.0 / math.pi) * (nth - 1)  # d u_th / d th
+    kbe = (nb - 1) / math.pi  # d u_be / d be
+    inv_r = 1.0 / r
+    inv_r2 = inv_r * inv_r
+    # d th / d(ux, uy, vs) with th = atan2(rt, vs), d be / d(ux, uy) with be = atan2(uy, ux)
+    if rt > 0.0:
+        dth_x = vs * inv_r2 * ux / rt
+        dth_y = vs * inv_r2 * uy / rt
+        # at u_x = 0 the reflection u_x -> -u_x makes the reading even in xi_x, with a kink
+        # (linear toward the edge node be = +-pi/2): the mean of the one-sided slopes, 0
+        dbe_x = -uy / (rt * rt) if ux > 0.0 else 0.0
+        dbe_y = ux / (rt * rt)
+    else:  # the spin pole: the reading is a cone there; the slope along be = 0 (its cell)
+        dth_x = inv_r
+        dth_y = dbe_x = dbe_y = 0.0
+    dth_s = -rt * inv_r2
+    # the 3 normalised-coordinate slopes of G_q = tt * o_q
+    cx = 0.25 * math.pi * f11 / mun * sgx  # d ux' / d xi_x
+    cy = 0.25 * math.pi * f22 / mun * sgy  # d uy' / d xi_y
+    cs = 8.0 / 3.0 * f23 / mun * sgy * kap  # d vs / d phi
+    f0 = f1 = f2 = 0.0
+    for q in range(4):
+        # value and slopes in the cell coordinates (t, th, be) [per index] of column q
+        o = ot = oh = ob = 0.0
+        for c0 in range(2):
+            v0 = w0 if c0 else 1.0 - w0
+            for c1 in range(2):
+                v1 = w1 if c1 else 1.0 - w1
+                d1 = 1.0 if c1 else -1.0
+                for c2 in range(2):
+                    v2 = w2 if c2 else 1.0 - w2
+                    d2 = 1.0 if c2 else -1.0
+                    for c3 in range(2):
+                        v3 = w3 if c3 else 1.0 - w3
+                        d3 = 0.0 if clamp3 else (1.0 if c3 else -1.0)
+                        tv = v0 * table[i0 + c0, i1 + c1, i2 + c2, i3 + c3, q]
+                        o += tv * v1 * v2 * v3
+                        ot += tv * d1 * v2 * v3
+                        oh += tv * v1 * d2 * v3
+                        ob += tv * v1 * v2 * d3
+        gx = dtt * ux * inv_r * o + tt * (ot * dut * ux * inv_r + oh * kth * dth_x + ob * kbe * dbe_x)
+        gy = dtt * uy * inv_r * o + tt * (ot * dut * uy * inv_r + oh * kth * dth_y + ob * kbe * dbe_y)
+        gs = dtt * vs * inv_r * o + tt * (ot * dut * vs * inv_r + oh * kth * dth_s)
+        # rows: F_x = sgx mun G_0; F_y = sgy mun G_1; M_z = sgy mun (a G_2 - b rho G_3)
+        if q == 0:
+            jac[0, 0] = sgx * mun * gx * cx
+            jac[0, 1] = sgx * mun * gy * cy
+            jac[0, 2] = sgx * mun * gs * cs
+            f0 = sgx * mun * tt * o
+        elif q == 1:
+            jac[1, 0] = sgy * mun * gx * cx
+            jac[1, 1] = sgy * mun * gy * cy
+            jac[1, 2] = sgy * mun * gs * cs
+            f1 = sgy * mun * tt * o
+        else:
+            arm = a if q == 2 else -b * rho
+            jac[2, 0] += sgy * mun * arm * gx * cx
+            jac[2, 1] += sgy * mun * arm * gy * cy
+            jac[2, 2] += sgy * mun * arm * gs * cs
+            f2 += sgy * mun * tt * arm * o
+    return f0, f1, f2
+
+
+# ---------------------------------------------------------------------------------------------
 # Dispatch
 # ---------------------------------------------------------------------------------------------
 
@@ -628,6 +926,9 @@ def creep_kernel_f(law, normal_force, a, b, f11, f22, f23, f33, xi_x, xi_y, phi,
         fx, fy, mz = polach_forces(normal_force, a, b, f11, f22, f23, f33, xi_x, xi_y, phi, mu)
     elif law == LAW_DEFAULT:
         fx, fy, mz = table_forces(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table)
+    elif law == LAW_DEFAULT_LINEAR:
+        fx, fy, mz = table_forces_linear(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu,
+                                         table)
     elif law == LAW_FASTSIM or law == LAW_FASTSIM_PARABOLIC:
         l1 = 8.0 * a * a * b / (3.0 * f11)
         l2 = 8.0 * a * a * b / (3.0 * f22)
@@ -669,8 +970,9 @@ def tangential_forces(law: str, normal_force: float, a: float, b: float, xi_x: f
 
     Parameters
     ----------
-    law : {"default", "fastsim", "fastsim_parabolic", "polach", "she"}
-        Tangential law (module docstring; accuracy in docs/creep.md).
+    law : {"default", "default_linear", "fastsim", "fastsim_parabolic", "polach", "she"}
+        Tangential law (module docstring; accuracy in docs/creep.md); ``"default_linear"`` is
+        the default law's table read multilinearly (:func:`table_forces_linear`).
     normal_force : float
         ``N`` [N]; ``N <= 0`` (lifted wheel) gives zeros.
     a, b : float
@@ -705,23 +1007,26 @@ def tangential_forces(law: str, normal_force: float, a: float, b: float, xi_x: f
     CONTACT's example (a = 8 mm, b = 4 mm, N = 82 kN, mu = 0.3, xi_y = -6.25e-4,
     phi = 0.625 1/m), whose exact half-space solution is F_y = -14.94 kN, M_z = -48.2 N m:
 
-    >>> for law in ("she", "fastsim", "default"):
+    >>> for law in ("she", "fastsim", "default", "default_linear"):
     ...     fx, fy, mz = tangential_forces(law, 82e3, 8e-3, 4e-3, 0.0, -6.25e-4, 0.625, 0.3)
     ...     print(law, round(fy / 1e3, 1), round(mz, 0))
     she -13.1 -53.0
     fastsim -14.7 -45.0
     default -14.6 -45.0
+    default_linear -14.6 -44.0
     >>> tangential_forces("kalker", 82e3, 8e-3, 4e-3, 0.0, 0.0, 0.0, 0.3)
     Traceback (most recent call last):
     ...
-    ValueError: unknown creep law 'kalker'; valid: default, fastsim, fastsim_parabolic, polach, she
+    ValueError: unknown creep law 'kalker'; valid: default, default_linear, fastsim,
+    fastsim_parabolic, polach, she
     """
     code = LAWS.get(law)
     if code is None:
         raise ValueError(f"unknown creep law {law!r}; valid: {', '.join(sorted(LAWS))}")
     if not (a > 0.0 and b > 0.0):
         raise ValueError(f"semi-axes must be positive, got a={a!r}, b={b!r}")
-    table = default_table() if code == LAW_DEFAULT else _NO_TABLE
+    table = (default_table() if code == LAW_DEFAULT
+             else linear_table() if code == LAW_DEFAULT_LINEAR else _NO_TABLE)
     out = np.zeros(3)
     creep_kernel(code, float(normal_force), float(a), float(b), float(xi_x), float(xi_y),
                  float(phi), float(mu), float(shear_modulus), float(poisson), table, out)

@@ -18,13 +18,16 @@ from dataclasses import dataclass
 
 from models.params import Validated, quantity
 
-__all__ = ["CONTACT_MECHANICS", "CREEP_LAWS", "RAIL_SECTIONS", "TREADS", "WheelRailParams"]
+__all__ = ["CONTACT_MECHANICS", "CREEP_LAWS", "CREEP_TABLE_READINGS", "RAIL_SECTIONS", "TREADS",
+           "WheelRailParams"]
 
 TREADS = ("cone", "arc")
 RAIL_SECTIONS = ("jis60", "arc")
 CONTACT_MECHANICS = ("hertz", "constant")
 # tangential contact laws (models.creep.LAWS; the kernels use its codes)
 CREEP_LAWS = ("she", "default", "fastsim", "polach")
+# how the default law's FASTSIM table is read (models.creep: table_forces, table_forces_linear)
+CREEP_TABLE_READINGS = ("cubic", "linear")
 
 # Table columns
 T_ZETA, T_SIN, T_COS, T_TAN, T_R, T_XI = range(6)
@@ -157,6 +160,12 @@ class WheelRailParams(Validated):
                               source="[R33] FASTSIM tabulated; evidence: within 2.5 % of CONTACT's "
                                      "exact half-space case and 0.5 % of FASTSIM (docs/creep.md), "
                                      "where SHE is 12 % off and saturates pure spin at mu N")
+    creep_table: str = quantity("cubic", "", doc="how creep_law=default reads its FASTSIM "
+                                "table: cubic (Catmull-Rom in the two angles, 64 nodes) | linear "
+                                "(multilinear, 16 nodes, polynomial atan2; 2x cheaper, within "
+                                "1 % of mu N of cubic at p95 on kernel inputs; issue 31)",
+                                source="numerical choice; accuracy: tests/models/test_creep.py "
+                                       "on tests/data/law_inputs.npz, docs/creep.md")
     young_modulus: float = quantity(2.1e11, "Pa", 1e10, 1e12, doc="wheel and rail steel E",
                                     source="assumed: steel handbook value (no handbook read)")
     poisson_ratio: float = quantity(0.28, "1", 0.0, 0.5, hi_open=True,
@@ -193,6 +202,9 @@ class WheelRailParams(Validated):
                       f"valid choices are {', '.join(CONTACT_MECHANICS)}")
         if self.creep_law not in CREEP_LAWS:
             self.fail("creep_law", self.creep_law, f"valid laws are {', '.join(CREEP_LAWS)}")
+        if self.creep_table not in CREEP_TABLE_READINGS:
+            self.fail("creep_table", self.creep_table,
+                      f"valid readings are {', '.join(CREEP_TABLE_READINGS)}")
         if self.derailment_displacement >= self.table_range:
             self.fail("derailment_displacement", self.derailment_displacement,
                       f"must be below contact.table_range={self.table_range} m (the contact "

@@ -118,7 +118,7 @@ REFERENCE_RUN = {"parallel_efficiency": 0.993, "startup_s": {"cold": 46.0, "warm
 # (docs/performance.md: the creep law 2.7x, the axle spin 1.4-1.7x, the damper law); a run
 # with other than their default values keeps figures of its own
 COST_KEYS: tuple[tuple[str, str], ...] = (("vehicle", "axle_spin"), ("contact", "creep_law"),
-                                          ("vehicle", "damper_model"))
+                                          ("contact", "creep_table"), ("vehicle", "damper_model"))
 
 
 def cost_class(cfg) -> str:

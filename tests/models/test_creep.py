@@ -10,10 +10,13 @@ the one of models.creep: no sign changes, only units (1/mm -> 1/m, N mm -> N m).
 
 from __future__ import annotations
 
+import functools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from numba import njit
 
 from models import creep
 from models.contact import (
@@ -394,3 +397,124 @@ def test_kernel_codes_match_the_names():
     out = np.zeros(3)
     creep.creep_kernel(99, CN, CA, CB, 0.0, CETA, CPHI, CMU, G, NU, creep._NO_TABLE, out)
     assert np.all(np.isnan(out))
+
+
+# --- the multilinear reading of the default table (issue 31 item 4) -------------------------
+
+LAW_INPUTS = Path(__file__).resolve().parents[1] / "data" / "law_inputs.npz"
+
+
+@functools.cache
+def _kernel_law_inputs() -> np.ndarray:
+    """Law inputs captured from the time loop (workflows/capture_law_inputs.py): N, a, b,
+    f11, f22, f23, f33, xi_x, xi_y, phi, mu of 10,000 calls of five near-limit runs."""
+    with np.load(LAW_INPUTS) as d:
+        assert tuple(d["columns"]) == ("normal_force", "a", "b", "f11", "f22", "f23", "f33",
+                                       "xi_x", "xi_y", "phi", "mu")
+        return np.ascontiguousarray(d["inputs"])
+
+
+@njit(cache=False)
+def _both_readings(x, cubic, linear, out):
+    for k in range(x.shape[0]):
+        fn, a, b, f11, f22, f23, _, xix, xiy, phi, mu = x[k]
+        out[k, 0:3] = creep.table_forces(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, cubic)
+        out[k, 3:6] = creep.table_forces_linear(fn, a, b, f11, f22, f23, xix, xiy, phi, mu,
+                                                linear)
+
+
+@njit(cache=False)
+def _slopes(x, linear, h_rel, jac, fd):
+    j = np.zeros((3, 3))
+    for k in range(x.shape[0]):
+        fn, a, b, f11, f22, f23, _, xix, xiy, phi, mu = x[k]
+        creep.table_forces_linear_jac(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, linear, j)
+        jac[k] = j
+        c = np.array([xix, xiy, phi])
+        for m in range(3):
+            h = max(abs(c[m]) * h_rel, 1e-13)
+            cp = c.copy()
+            cm = c.copy()
+            cp[m] += h
+            cm[m] -= h
+            fp = creep.table_forces_linear(fn, a, b, f11, f22, f23, cp[0], cp[1], cp[2], mu, linear)
+            fm = creep.table_forces_linear(fn, a, b, f11, f22, f23, cm[0], cm[1], cm[2], mu, linear)
+            for i in range(3):
+                fd[k, i, m] = (fp[i] - fm[i]) / (2.0 * h)
+
+
+def test_multilinear_table_against_cubic_on_kernel_inputs():
+    """The issue's bound is 1 % of mu N at p95 and 2 % at most against the cubic reading, on
+    law inputs the kernel evaluates (two thirds of them past the knee, |F| > mu N / 2). The
+    refined table brings it to 0.13 % / 0.52 % (docs/creep.md); the test holds the reading to
+    half the issue's bound, so that a coarser table or a wrong cell fails here."""
+    x = _kernel_law_inputs()
+    out = np.zeros((x.shape[0], 6))
+    _both_readings(x, creep.default_table(), creep.linear_table(), out)
+    mun = x[:, 10] * x[:, 0]
+    err = np.hypot(out[:, 0] - out[:, 3], out[:, 1] - out[:, 4]) / mun
+    assert np.all(np.isfinite(err))
+    assert np.mean(np.hypot(out[:, 0], out[:, 1]) / mun > 0.5) > 0.5  # the saturated regime
+    assert np.percentile(err, 95) <= 0.005
+    assert err.max() <= 0.01
+    # the spin moment, against its own scale mu N sqrt(ab)
+    mz_err = np.abs(out[:, 2] - out[:, 5]) / (mun * np.sqrt(x[:, 1] * x[:, 2]))
+    assert np.percentile(mz_err, 95) <= 0.01
+
+
+def test_multilinear_slopes_are_the_derivatives_of_the_reading():
+    """jac = d(F_x, F_y, M_z)/d(xi_x, xi_y, phi) of the reading itself (central differences
+    within a cell, 2,000 kernel inputs): the Newton iterations of an implicit contact see the
+    function they evaluate. A step that straddles a cell face may differ: at most 1 % of the
+    points. Left out: the points at the spin pole (translation creepage below 1e-4 of the
+    spin's, normalised as the table is), where the polar reading is a cone and has no slope in
+    the translation creepages, and those on the reflection plane xi_x = 0 (|u_x| below 1e-6
+    of the creepage: round-off leaves 1e-16 there), where the reading is even in xi_x with a
+    kink and the slope is one-sided (together 5 % of the kernel's inputs)."""
+    x = _kernel_law_inputs()[::5]
+    jac = np.zeros((x.shape[0], 3, 3))
+    fd = np.zeros_like(jac)
+    _slopes(x, creep.linear_table(), 1e-6, jac, fd)
+    scale = np.abs(jac).max(axis=2, keepdims=True) + 1e-300
+    bad = (np.abs(jac - fd) / scale > 1e-4).any(axis=(1, 2))
+    rt = np.hypot(0.25 * math.pi * x[:, 3] * x[:, 7], 0.25 * math.pi * x[:, 4] * x[:, 8])
+    vs = 8.0 / 3.0 * 0.4 * np.abs(x[:, 5] * x[:, 9])  # kappa ~ 0.3-0.4: the order is enough
+    ux = 0.25 * math.pi * np.abs(x[:, 3] * x[:, 7])
+    pole = (rt < 1e-4 * vs) | (ux < 1e-6 * np.hypot(rt, vs))
+    assert pole.mean() < 0.08
+    assert bad[~pole].mean() <= 0.01
+    # small creep: Kalker's linear coefficients f11, f22 (the table's first node holds them;
+    # the M_z coupling is the simplified theory's, not f23: test_small_creep_moment_...)
+    f11, f22, f23, _ = kalker_f(6e-3, 5e-3, G, NU)
+    j = np.zeros((3, 3))
+    for c, row, ref in (((1e-8, 0.0), 0, -f11), ((0.0, 1e-8), 1, -f22)):
+        creep.table_forces_linear_jac(56e3, 6e-3, 5e-3, f11, f22, f23, *c, 0.0, 0.3,
+                                      creep.linear_table(), j)
+        assert j[row, row] == pytest.approx(ref, rel=3e-3)
+
+
+def test_polynomial_atan2_is_within_2e_8_rad_of_libm():
+    ang = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 2001)
+    for mag in (1e-9, 1.0, 1e6):
+        for t in ang:
+            y, x = mag * math.sin(t), max(mag * math.cos(t), 0.0)
+            assert abs(creep.atan2_right(y, x) - math.atan2(y, x)) <= 2.1e-8
+    assert creep.atan2_right(0.0, 0.0) == 0.0
+
+
+def test_linear_table_keeps_the_default_tables_nodes():
+    lt, dt = creep.linear_table(), creep.default_table()
+    assert np.array_equal(lt[:, :, ::2, ::2], dt[:, :, 1:-1, 1:-1])
+    # a midpoint in the azimuth is the cubic reading there: pure translation, no spin
+    # (th = pi/2, a node), azimuth between two nodes
+    f11, f22, f23, _ = kalker_f(CA, CB, G, NU)
+    nb = creep.TAB_NB
+    be = math.pi * ((3.5) / (nb - 1) - 0.5)
+    r = 0.8  # t = r/(1 + r) between nodes either way: both readings are linear in t
+    mun = CMU * CN
+    xi_x = r * math.cos(be) * mun / (0.25 * math.pi * f11)
+    xi_y = r * math.sin(be) * mun / (0.25 * math.pi * f22)
+    cubic = creep.table_forces(CN, CA, CB, f11, f22, f23, xi_x, xi_y, 0.0, CMU, dt)
+    lin = creep.table_forces_linear(CN, CA, CB, f11, f22, f23, xi_x, xi_y, 0.0, CMU, lt)
+    assert lin[0] == pytest.approx(cubic[0], rel=1e-9)
+    assert lin[1] == pytest.approx(cubic[1], rel=1e-9)

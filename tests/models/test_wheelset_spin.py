@@ -9,6 +9,7 @@ wheelset's inertia).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -269,3 +270,20 @@ def test_car_with_inertial_spin_converges_and_agrees_below_saturation():
     tx = c.histories["Tx"][np.all(np.isfinite(c.histories["Tx"]), axis=1)]
     net = np.max(np.abs(tx[:, 0::2] + tx[:, 1::2]))
     assert net > 0.2 * np.max(np.abs(tx))
+
+
+def test_car_with_the_multilinear_table_follows_the_cubic_one():
+    """``contact.creep_table=linear`` in the whole car (issue 31 item 4): a 15 mrad kink at
+    260 km/h (flange impact, saturated creep) with either spin model gives the cubic reading's
+    largest lateral displacement to 2 %, and the run is not the same run (the option reaches
+    the kernel)."""
+    n = int(60.0 / V / 0.01) + 1
+    tp15 = TrackParams(shape="single", angle_mrad=15.0, boundary_position=15.0)
+    for veh in (VehicleParams(), VehicleParams(axle_spin="inertial")):
+        cubic = simulate(veh, P, None, np.zeros(n), 0.01, V, tp15)
+        lin = simulate(veh, dataclasses.replace(P, creep_table="linear"), None, np.zeros(n),
+                       0.01, V, tp15)
+        assert cubic.status == lin.status == "ok" and not (cubic.derailed or lin.derailed)
+        assert lin.max_lateral != cubic.max_lateral
+        assert lin.max_lateral == pytest.approx(cubic.max_lateral, rel=0.02)
+        assert lin.max_lift == pytest.approx(cubic.max_lift, rel=0.05, abs=2e-4)

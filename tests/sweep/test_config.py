@@ -43,6 +43,21 @@ def test_axle_spin_defaults_to_the_balance_and_changes_the_hash():
     assert b.vehicle.axle_spin == "inertial" and b.hash != a.hash
 
 
+def test_creep_table_defaults_to_cubic_and_reaches_the_kernel_code():
+    from models.contact import C_LAW, contact_arrays
+    from models.creep import LAWS
+
+    a = compose([])
+    assert a.contact.creep_table == "cubic"
+    b = compose(["contact.creep_table=linear"])
+    assert b.contact.creep_table == "linear" and b.hash != a.hash
+    codes = [contact_arrays(c.contact, 1e-4, 0.0, 0.0, 0.43)[C_LAW] for c in (a, b)]
+    assert codes == [LAWS["default"], LAWS["default_linear"]]
+    # the reading is the default law's: another law ignores it
+    she = compose(["contact.creep_law=she", "contact.creep_table=linear"]).contact
+    assert contact_arrays(she, 1e-4, 0.0, 0.0, 0.43)[C_LAW] == LAWS["she"]
+
+
 def test_khy_linear_and_overrides_reach_the_dataclass():
     cfg = compose(["structure.khy=linear", "structure.feq=2.5"])
     assert cfg.structure.is_linear
@@ -65,6 +80,8 @@ def test_khy_linear_and_overrides_reach_the_dataclass():
         (["contact.creep_law=default", "contact.contact_mechanics=constant"], ParameterError,
          ["contact.creep_law='default'", "contact_mechanics=hertz"]),
         (["structure.khmax_ratio=0.5"], ParameterError, ["structure.khmax_ratio=0.5", "[1, 5]"]),
+        (["contact.creep_table=cubic_spline"], ParameterError,
+         ["contact.creep_table='cubic_spline'", "cubic", "linear"]),
         (["vehicle.axle_spin=fast"], ParameterError, ["vehicle.axle_spin='fast'", "quasi_static",
                                                        "inertial"]),
         (["vehicle.axle_spin=inertial", "vehicle.wheelset_iy=0"], ParameterError,

@@ -136,6 +136,8 @@ def test_physics_choices_that_change_the_cost_keep_their_own_figures(record):
     assert cost.cost_class(compose([])) == ""
     phys = cost.cost_class(compose(["vehicle.axle_spin=inertial", "contact.creep_law=she"]))
     assert phys == "vehicle.axle_spin=inertial,contact.creep_law=she"
+    assert (cost.cost_class(compose(["contact.creep_table=linear"]))
+            == "contact.creep_table=linear")  # 1.3-1.5x cheaper law calls
     p = _quick_plan()
 
     def studies(factor):
