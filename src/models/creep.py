@@ -62,6 +62,7 @@ __all__ = [
     "table_forces",
     "table_forces_linear",
     "table_forces_linear_jac",
+    "LAW_JAC_COLUMNS",
     "tangential_forces",
 ]
 
@@ -788,6 +789,34 @@ def table_forces_linear(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, 
     return sgx * tt * o0, sgy * tt * o1, sgy * tt * (a * o2 - b * rho * o3)
 
 
+LAW_JAC_COLUMNS = 10  # (xi_x, xi_y, phi, N, a, b, f11, f22, f23, mu): table_forces_linear_jac
+
+
+@inline_kernel
+def _law_input_slopes(jac, f0, f1, f2, gr0, gr1, g2, g3, gr2, gr3, smun, normal_force, a, b,
+                      rho, f11, f22, f23, xi_x, xi_y, phi, mu):
+    """Columns 3-9 of :func:`table_forces_linear_jac` from its creepage columns and the rho
+    slopes ``gr*`` (``smun`` = ``sgy mu N``)."""
+    mun = mu * normal_force
+    f = (f0, f1, f2)
+    for i in range(3):
+        cdf = xi_x * jac[i, 0] + xi_y * jac[i, 1] + phi * jac[i, 2]
+        dm = (f[i] - cdf) / mun  # dF/d(mu N)
+        jac[i, 3] = mu * dm
+        jac[i, 9] = normal_force * dm
+        jac[i, 6] = xi_x * jac[i, 0] / f11 if f11 != 0.0 else 0.0
+        jac[i, 7] = xi_y * jac[i, 1] / f22 if f22 != 0.0 else 0.0
+        jac[i, 8] = phi * jac[i, 2] / f23 if f23 != 0.0 else 0.0
+    # F_x, F_y: through rho = b/a only; M_z = smun (a G_2 - b^2/a G_3) also explicitly
+    jac[0, 4] = -rho / a * gr0
+    jac[0, 5] = gr0 / a
+    jac[1, 4] = -rho / a * gr1
+    jac[1, 5] = gr1 / a
+    dmz_rho = smun * (a * gr2 - b * rho * gr3)
+    jac[2, 4] = smun * (g2 + rho * rho * g3) - rho / a * dmz_rho
+    jac[2, 5] = -2.0 * smun * rho * g3 + dmz_rho / a
+
+
 @inline_kernel
 def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table, jac):
     """:func:`table_forces_linear` and its exact slopes: ``jac[i, j] = dF_i / dc_j`` with
@@ -804,6 +833,16 @@ def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, 
     except at zero creepage, where the linear theory's ``-f11``, ``-f22``, ``-f23`` and ``f23``
     stand (the table's first node holds them).
 
+    ``jac`` of shape (3, :data:`LAW_JAC_COLUMNS`) also receives the slopes in the law's other
+    inputs, columns ``(N, a, b, f11, f22, f23, mu)`` after the three creepages, so that an
+    implicit contact can chain them through the normal force and the contact size (f11, f22,
+    a, b and f23 all follow the penetration). Two of them are new table slopes: the semi-axis
+    ratio ``rho = b/a`` moves the table's first axis and the spin's weight ``kappa(rho)``; the
+    rest follow from the law's form ``F = mu N G(f11 xi_x/(mu N), f22 xi_y/(mu N),
+    f23 phi/(mu N), b/a)``:
+
+        dF/d(mu N) = (F - sum_j c_j dF/dc_j)/(mu N),   dF/df11 = xi_x dF/dxi_x / f11, ...
+
     Examples
     --------
     At small creepage the slopes are Kalker's linear coefficients, to the table's 0.15 %:
@@ -816,7 +855,7 @@ def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, 
     1.0
     """
     for i in range(3):
-        for j in range(3):
+        for j in range(jac.shape[1]):
             jac[i, j] = 0.0
     (ok, mun, sgx, sgy, ux, uy, vs, rt, r, rho, kap, i0, i1, i2, i3, w0, w1, w2, w3,
      clamp3) = _linear_inputs(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, mu, table)
@@ -854,12 +893,24 @@ def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, 
     cx = 0.25 * math.pi * f11 / mun * sgx  # d ux' / d xi_x
     cy = 0.25 * math.pi * f22 / mun * sgy  # d uy' / d xi_y
     cs = 8.0 / 3.0 * f23 / mun * sgy * kap  # d vs / d phi
+    # d G_q / d rho through the table's first axis (u_z) and the spin weight (v_s = kappa u_s);
+    # rho above the table's range is held at its edge: no slope
+    full = jac.shape[1] >= LAW_JAC_COLUMNS  # (3, 3): the creepage slopes only, at their cost
+    rho_max = TAB_ZMAX / (1.0 - TAB_ZMAX)
+    kz = 0.0
+    dvs_rho = 0.0
+    if full and rho < rho_max:
+        kz = (table.shape[0] - 1) / (TAB_ZMAX * (1.0 + rho) * (1.0 + rho))
+        dvs_rho = TAB_KAPPA1 * TAB_KAPPA1 * rho / (kap * kap) * vs  # (dkappa/drho) u_s
     f0 = f1 = f2 = 0.0
+    g2 = g3 = gr2 = gr3 = 0.0  # G_2, G_3 and their rho slopes (M_z's a and b columns)
+    gr0 = gr1 = 0.0
     for q in range(4):
-        # value and slopes in the cell coordinates (t, th, be) [per index] of column q
-        o = ot = oh = ob = 0.0
+        # value and slopes in the cell coordinates (z, t, th, be) [per index] of column q
+        o = oz = ot = oh = ob = 0.0
         for c0 in range(2):
             v0 = w0 if c0 else 1.0 - w0
+            d0 = 1.0 if c0 else -1.0
             for c1 in range(2):
                 v1 = w1 if c1 else 1.0 - w1
                 d1 = 1.0 if c1 else -1.0
@@ -869,32 +920,46 @@ def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, 
                     for c3 in range(2):
                         v3 = w3 if c3 else 1.0 - w3
                         d3 = 0.0 if clamp3 else (1.0 if c3 else -1.0)
-                        tv = v0 * table[i0 + c0, i1 + c1, i2 + c2, i3 + c3, q]
+                        tab = table[i0 + c0, i1 + c1, i2 + c2, i3 + c3, q]
+                        tv = v0 * tab
                         o += tv * v1 * v2 * v3
+                        if full:
+                            oz += tab * d0 * v1 * v2 * v3
                         ot += tv * d1 * v2 * v3
                         oh += tv * v1 * d2 * v3
                         ob += tv * v1 * v2 * d3
         gx = dtt * ux * inv_r * o + tt * (ot * dut * ux * inv_r + oh * kth * dth_x + ob * kbe * dbe_x)
         gy = dtt * uy * inv_r * o + tt * (ot * dut * uy * inv_r + oh * kth * dth_y + ob * kbe * dbe_y)
         gs = dtt * vs * inv_r * o + tt * (ot * dut * vs * inv_r + oh * kth * dth_s)
+        gr = tt * oz * kz + gs * dvs_rho if full else 0.0
         # rows: F_x = sgx mun G_0; F_y = sgy mun G_1; M_z = sgy mun (a G_2 - b rho G_3)
         if q == 0:
             jac[0, 0] = sgx * mun * gx * cx
             jac[0, 1] = sgx * mun * gy * cy
             jac[0, 2] = sgx * mun * gs * cs
             f0 = sgx * mun * tt * o
+            gr0 = sgx * mun * gr
         elif q == 1:
             jac[1, 0] = sgy * mun * gx * cx
             jac[1, 1] = sgy * mun * gy * cy
             jac[1, 2] = sgy * mun * gs * cs
             f1 = sgy * mun * tt * o
+            gr1 = sgy * mun * gr
         else:
             arm = a if q == 2 else -b * rho
             jac[2, 0] += sgy * mun * arm * gx * cx
             jac[2, 1] += sgy * mun * arm * gy * cy
             jac[2, 2] += sgy * mun * arm * gs * cs
             f2 += sgy * mun * tt * arm * o
+            if q == 2:
+                g2, gr2 = tt * o, gr
+            else:
+                g3, gr3 = tt * o, gr
+    if full:
+        _law_input_slopes(jac, f0, f1, f2, gr0, gr1, g2, g3, gr2, gr3, sgy * mun, normal_force,
+                          a, b, rho, f11, f22, f23, xi_x, xi_y, phi, mu)
     return f0, f1, f2
+
 
 
 # ---------------------------------------------------------------------------------------------

@@ -443,6 +443,30 @@ def _slopes(x, linear, h_rel, jac, fd):
                 fd[k, i, m] = (fp[i] - fm[i]) / (2.0 * h)
 
 
+
+@njit(cache=False)
+def _input_slopes(x, linear, h_rel, jac, fd):
+    """jac (n, 3, 10) of every law input and its central differences fd (same shape)."""
+    j = np.zeros((3, creep.LAW_JAC_COLUMNS))
+    order = (7, 8, 9, 0, 1, 2, 3, 4, 5, 10)  # x's columns in jac's column order
+    for k in range(x.shape[0]):
+        fn, a, b, f11, f22, f23, _, xix, xiy, phi, mu = x[k]
+        creep.table_forces_linear_jac(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, linear, j)
+        jac[k] = j
+        for m in range(10):
+            c = x[k].copy()
+            h = max(abs(c[order[m]]) * h_rel, 1e-13)
+            cp = c.copy()
+            cm = c.copy()
+            cp[order[m]] += h
+            cm[order[m]] -= h
+            fp = creep.table_forces_linear(cp[0], cp[1], cp[2], cp[3], cp[4], cp[5], cp[7], cp[8],
+                                           cp[9], cp[10], linear)
+            fm = creep.table_forces_linear(cm[0], cm[1], cm[2], cm[3], cm[4], cm[5], cm[7], cm[8],
+                                           cm[9], cm[10], linear)
+            for i in range(3):
+                fd[k, i, m] = (fp[i] - fm[i]) / (2.0 * h)
+
 def test_multilinear_table_against_cubic_on_kernel_inputs():
     """The issue's bound is 1 % of mu N at p95 and 2 % at most against the cubic reading, on
     law inputs the kernel evaluates (two thirds of them past the knee, |F| > mu N / 2). The
@@ -492,6 +516,42 @@ def test_multilinear_slopes_are_the_derivatives_of_the_reading():
                                       creep.linear_table(), j)
         assert j[row, row] == pytest.approx(ref, rel=3e-3)
 
+
+
+def test_multilinear_slopes_in_every_law_input():
+    """The (3, LAW_JAC_COLUMNS) form: the slopes in the normal force, the semi-axes, Kalker's
+    coefficients and mu as well (an implicit contact chains them through the penetration),
+    against central differences of the reading on 1,000 kernel inputs. The a and b columns
+    carry the table's new rho slope (its first axis and the spin weight kappa(rho)); the rest
+    follow from the law's homogeneity in mu N. Left out as in the creepage test: the spin pole
+    and the xi_x = 0 plane; at most 1 % of the rest straddle a cell face. The first three
+    columns are those of the (3, 3) form, bit for bit."""
+    x = _kernel_law_inputs()[::10]
+    jac = np.zeros((x.shape[0], 3, creep.LAW_JAC_COLUMNS))
+    fd = np.zeros_like(jac)
+    _input_slopes(x, creep.linear_table(), 1e-6, jac, fd)
+    # a slope error as a force error for a 100 % change of the input, against each row's scale
+    # (mu N for F_x and F_y, mu N sqrt(ab) for M_z)
+    mun = (x[:, 10] * x[:, 0])[:, None, None]
+    row = np.ones((x.shape[0], 3, 1))
+    row[:, 2, 0] = np.sqrt(x[:, 1] * x[:, 2])
+    size = np.abs(x[:, [7, 8, 9, 0, 1, 2, 3, 4, 5, 10]])[:, None, :] + 1e-300
+    rel = np.abs(jac - fd) * size / (mun * row)
+    assert np.all(np.isfinite(jac))
+    rt = np.hypot(0.25 * math.pi * x[:, 3] * x[:, 7], 0.25 * math.pi * x[:, 4] * x[:, 8])
+    vs = 8.0 / 3.0 * 0.4 * np.abs(x[:, 5] * x[:, 9])
+    ux = 0.25 * math.pi * np.abs(x[:, 3] * x[:, 7])
+    pole = (rt < 1e-4 * vs) | (ux < 1e-6 * np.hypot(rt, vs))
+    bad = (rel > 1e-5).any(axis=(1, 2))
+    assert bad[~pole].mean() <= 0.01
+    # the a and b columns are not trivially zero: rho moves the reading
+    assert np.percentile(np.abs(jac[~pole, 1, 4]) * x[~pole, 1] / mun[~pole, 0, 0], 50) > 1e-3
+    j3 = np.zeros((3, 3))
+    for k in range(0, x.shape[0], 97):
+        fn, a, b, f11, f22, f23, _, xix, xiy, phi, mu = x[k]
+        creep.table_forces_linear_jac(fn, a, b, f11, f22, f23, xix, xiy, phi, mu,
+                                      creep.linear_table(), j3)
+        assert np.array_equal(j3, jac[k, :, :3])
 
 def test_polynomial_atan2_is_within_2e_8_rad_of_libm():
     ang = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 2001)
