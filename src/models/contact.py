@@ -31,7 +31,8 @@ penetration is ``dn = dz cos gamma`` and
 
     N = (dn / G)^(3/2) + c_n d(dn)/dt     (Hertz [R16], zero when dn <= 0: the wheel has lifted)
 
-The rail spring balances the wheel's outward force on the rail,
+The rail spring balances the wheel's outward force on the rail (a massless head by default;
+``rail_head_mass`` adds the head's inertia to the balance, docs/vehicle-model.md),
 ``k_t y_r = N sin gamma - T_y cos gamma``; ``y_r`` is solved each step to ``RAIL_TOL`` newtons
 by a bracketed Newton iteration started from the extrapolated last values (the Hertz contact is
 ~30 times stiffer than ``k_t``, so the pair acts as the rail-tilting spring in series with a
@@ -121,9 +122,10 @@ __all__ = [
 
 
 # Kernel parameter vector layout (contact_arrays); C_LAW: the creep law's models.creep code;
-# C_DERAIL: the derailment displacement [m] (read by the time loop, not by the contact)
-C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW, C_DERAIL = range(10)
-N_CPARAMS = 10
+# C_DERAIL: the derailment displacement [m] (read by the time loop, not by the contact);
+# C_MR: the rail head's effective lateral mass [kg] (0: the massless rail head)
+C_KT, C_MU, C_CN, C_R0, C_RS, C_DZ0, C_Z0, C_B0, C_LAW, C_DERAIL, C_MR = range(11)
+N_CPARAMS = 11
 # the creep-law table argument of the laws that read none (models.creep: any 5-D array)
 NO_CREEP_TABLE = np.zeros((1, 1, 1, 1, 4))
 
@@ -204,10 +206,11 @@ SPIN_FORCE_TOL = 50.0  # [N]: 1.7 um of rail deflection, ~2e-3 of a flange force
 
 # Per-wheel contact state (filled by rail_solve, read by creep_forces and spin_balance)
 # (W_CTX, W_FY, W_CMZ: the law's forces at the spin W_COM of the last rail-solve evaluation,
-# which spin_balance's first iterate reuses; W_COM is NaN when there are none)
+# which spin_balance's first iterate reuses; W_COM is NaN when there are none; W_VR: the rail
+# head's lateral velocity over the last step [m/s], kept by the time loop for a massive rail head)
 (W_FN, W_F11, W_F22, W_F23, W_F33, W_XIX0, W_XIY, W_SGW, W_SPIN0, W_R, W_SG, W_CG, W_XI,
- W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CMZ, W_COM) = range(25)
-N_WSTATE = 25
+ W_DZ, W_Y, W_FY, W_TX, W_TY, W_MZ, W_A, W_B, W_LAW, W_CTX, W_CMZ, W_COM, W_VR) = range(26)
+N_WSTATE = 26
 
 
 @inline_kernel
@@ -641,9 +644,17 @@ def rail_solve(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w, zdo
     secant = int(cp[C_LAW]) != LAW_SHE
     y_prev = math.nan
     h_prev = 0.0
+    # a massive rail head (C_MR > 0): its inertia m (y - y_old - dt v_old)/dt^2 joins the balance,
+    # the backward Euler step of m y'' = push - k_t y (v_old = st[W_VR], kept by the time loop);
+    # inv_dt = 0 (static callers) leaves the rail massless
+    m_dt2 = cp[C_MR] * inv_dt * inv_dt
+    y_inert = y_old + st[W_VR] / inv_dt if m_dt2 > 0.0 else 0.0
     for _ in range(RAIL_MAXIT):
         h, dh = _wheel_eval(cp, tab, e0, inv_de, ia, ib, fa, ca, sa, s, e_w, z_o, edot_w,
                             zdot_l, v_eta0, psidot, omega, y, y_old, inv_dt, inv_v, st, ctab)
+        if m_dt2 > 0.0:
+            h += m_dt2 * (y - y_inert)
+            dh += m_dt2
         if abs(h) <= RAIL_TOL:
             break
         y, lo, hi, y_prev, h_prev = _rail_step(h, dh, y, lo, hi, secant, y_prev, h_prev)
@@ -919,4 +930,5 @@ def contact_arrays(p: WheelRailParams, dz0: float, zeta0: float, y0: float, r_s:
     cp[C_LAW] = (LAWS["default_linear"] if p.creep_law == "default" and p.creep_table == "linear"
                  else LAWS[p.creep_law])
     cp[C_DERAIL] = p.derailment_displacement
+    cp[C_MR] = p.rail_head_mass
     return cp

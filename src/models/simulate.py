@@ -51,6 +51,7 @@ from models.contact import (
     W_FY,
     W_R,
     W_TY,
+    W_VR,
     W_XI,
     W_Y,
     contact_arrays,
@@ -286,6 +287,7 @@ def _forces(q, v, t, ag, u_top, v_top, minv, kc_ptr, kc_col, kc_val, stop_idx, s
             st = wst[w]
             lat, vert, fx, mz = wheel_loads(st)
             r = st[W_R]
+            st[W_VR] = (st[W_Y] - y_rd[w]) * inv_dt  # the rail head's velocity (its inertia)
             y_rp[w] = y_rd[w]
             y_rd[w] = st[W_Y]
             xi_w[w] = st[W_XI]

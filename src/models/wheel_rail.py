@@ -118,6 +118,12 @@ class WheelRailParams(Validated):
                                           doc="lateral (rail-tilting) stiffness of a rail head",
                                           source="assumed (no public value); calibration scan (15/30/50 "
                                                  "MN/m) kept it, docs/validation-vehicle.md")
+    rail_head_mass: float = quantity(
+        0.0, "kg", 0.0, 200.0,
+        doc="effective lateral mass of a rail head on its rail-tilting spring (0: massless)",
+        source="0 (massless, the model of [R1] §2.1) by default; 28 kg = 1.5 m'/beta for a 60 kg/m "
+               "rail (Rayleigh's method on the Winkler beam's static deflection shape, Hetenyi "
+               "1946 [R41]; beta = 3.29 1/m), docs/vehicle-model.md")
     contact_damping: float = quantity(2.0e4, "N*s/m", 0.0, 1e7,
                                       doc="normal contact damping",
                                       source="assumed (no public value found)")

@@ -82,6 +82,8 @@ def test_khy_linear_and_overrides_reach_the_dataclass():
         (["structure.khmax_ratio=0.5"], ParameterError, ["structure.khmax_ratio=0.5", "[1, 5]"]),
         (["contact.creep_table=cubic_spline"], ParameterError,
          ["contact.creep_table='cubic_spline'", "cubic", "linear"]),
+        (["contact.rail_head_mass=-5"], ParameterError,
+         ["contact.rail_head_mass=-5", "kg", "[0, 200]"]),
         (["vehicle.axle_spin=fast"], ParameterError, ["vehicle.axle_spin='fast'", "quasi_static",
                                                        "inertial"]),
         (["vehicle.axle_spin=inertial", "vehicle.wheelset_iy=0"], ParameterError,
