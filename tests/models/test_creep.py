@@ -423,26 +423,6 @@ def _both_readings(x, cubic, linear, out):
                                                 linear)
 
 
-@njit(cache=False)
-def _slopes(x, linear, h_rel, jac, fd):
-    j = np.zeros((3, 3))
-    for k in range(x.shape[0]):
-        fn, a, b, f11, f22, f23, _, xix, xiy, phi, mu = x[k]
-        creep.table_forces_linear_jac(fn, a, b, f11, f22, f23, xix, xiy, phi, mu, linear, j)
-        jac[k] = j
-        c = np.array([xix, xiy, phi])
-        for m in range(3):
-            h = max(abs(c[m]) * h_rel, 1e-13)
-            cp = c.copy()
-            cm = c.copy()
-            cp[m] += h
-            cm[m] -= h
-            fp = creep.table_forces_linear(fn, a, b, f11, f22, f23, cp[0], cp[1], cp[2], mu, linear)
-            fm = creep.table_forces_linear(fn, a, b, f11, f22, f23, cm[0], cm[1], cm[2], mu, linear)
-            for i in range(3):
-                fd[k, i, m] = (fp[i] - fm[i]) / (2.0 * h)
-
-
 
 @njit(cache=False)
 def _input_slopes(x, linear, h_rel, jac, fd):
@@ -496,9 +476,10 @@ def test_multilinear_slopes_are_the_derivatives_of_the_reading():
     of the creepage: round-off leaves 1e-16 there), where the reading is even in xi_x with a
     kink and the slope is one-sided (together 5 % of the kernel's inputs)."""
     x = _kernel_law_inputs()[::5]
-    jac = np.zeros((x.shape[0], 3, 3))
+    jac = np.zeros((x.shape[0], 3, creep.LAW_JAC_COLUMNS))
     fd = np.zeros_like(jac)
-    _slopes(x, creep.linear_table(), 1e-6, jac, fd)
+    _input_slopes(x, creep.linear_table(), 1e-6, jac, fd)  # its creepage columns here
+    jac, fd = jac[:, :, :3], fd[:, :, :3]
     scale = np.abs(jac).max(axis=2, keepdims=True) + 1e-300
     bad = (np.abs(jac - fd) / scale > 1e-4).any(axis=(1, 2))
     rt = np.hypot(0.25 * math.pi * x[:, 3] * x[:, 7], 0.25 * math.pi * x[:, 4] * x[:, 8])

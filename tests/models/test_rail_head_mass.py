@@ -94,7 +94,7 @@ def test_rail_head_mass_is_checked():
 @pytest.mark.slow
 def test_a_light_rail_head_gives_back_the_massless_car():
     """A 15 mrad kink at 260 km/h (a flange impact): a 10 g rail head runs as the massless
-    one, the 28 kg head runs stable and lands within 5 % of its largest lateral displacement
+    one, the 28 kg head runs stable and lands within 1 % of its largest lateral displacement
     (the limits: docs/vehicle-model.md, "Rail head mass")."""
     v = 260 / 3.6
     n = int(60.0 / v / 0.01) + 1
@@ -107,4 +107,4 @@ def test_a_light_rail_head_gives_back_the_massless_car():
     assert runs[0.01].max_lateral == pytest.approx(base.max_lateral, rel=1e-4)
     assert runs[28.0].status == "ok" and not runs[28.0].derailed
     assert runs[28.0].max_lateral != base.max_lateral  # the mass reaches the kernel
-    assert runs[28.0].max_lateral == pytest.approx(base.max_lateral, rel=0.05)
+    assert runs[28.0].max_lateral == pytest.approx(base.max_lateral, rel=0.01)  # 0.15 % measured
