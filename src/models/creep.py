@@ -539,9 +539,9 @@ def linear_table() -> np.ndarray:
     angles by the cubic reading's own midpoints, without ghosts; built on first use from the
     default table (no FASTSIM call) and kept per process.
 
-    Shape ``(TAB_NZ, TAB_NT, 2 TAB_NTH - 1, 2 TAB_NB - 1, 4)`` (2.7 MB), C-contiguous,
-    read-only. Its nodes are exactly what :func:`table_forces` reads there, so the multilinear
-    reading departs from the cubic one only inside the finer cells.
+    Shape ``(TAB_NZ, TAB_NT, 2 TAB_NTH - 1, 2 TAB_NB - 1, 4)`` (9.6 MB; the default table is
+    3.2 MB), C-contiguous, read-only. Its nodes are exactly what :func:`table_forces` reads
+    there, so the multilinear reading departs from the cubic one only inside the finer cells.
 
     Examples
     --------
