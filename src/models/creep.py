@@ -793,12 +793,17 @@ LAW_JAC_COLUMNS = 10  # (xi_x, xi_y, phi, N, a, b, f11, f22, f23, mu): table_for
 
 
 @inline_kernel
-def _law_input_slopes(jac, f0, f1, f2, gr0, gr1, g2, g3, gr2, gr3, smun, normal_force, a, b,
-                      rho, f11, f22, f23, xi_x, xi_y, phi, mu):
-    """Columns 3-9 of :func:`table_forces_linear_jac` from its creepage columns and the rho
-    slopes ``gr*`` (``smun`` = ``sgy mu N``)."""
+def _law_input_slopes(jac, f, rho_slopes, inputs):
+    """Columns 3-9 of :func:`table_forces_linear_jac` from its creepage columns.
+
+    ``f`` the forces ``(F_x, F_y, M_z)``; ``rho_slopes`` ``(dG_0/drho, dG_1/drho, G_2, G_3,
+    dG_2/drho, dG_3/drho)`` scaled as the jac's rows (the first two by ``sgx mu N`` and
+    ``sgy mu N``), then ``sgy mu N``; ``inputs`` ``(N, a, b, rho, f11, f22, f23, xi_x, xi_y,
+    phi, mu)``.
+    """
+    gr0, gr1, g2, g3, gr2, gr3, smun = rho_slopes
+    normal_force, a, b, rho, f11, f22, f23, xi_x, xi_y, phi, mu = inputs
     mun = mu * normal_force
-    f = (f0, f1, f2)
     for i in range(3):
         cdf = xi_x * jac[i, 0] + xi_y * jac[i, 1] + phi * jac[i, 2]
         dm = (f[i] - cdf) / mun  # dF/d(mu N)
@@ -956,8 +961,8 @@ def table_forces_linear_jac(normal_force, a, b, f11, f22, f23, xi_x, xi_y, phi, 
             else:
                 g3, gr3 = tt * o, gr
     if full:
-        _law_input_slopes(jac, f0, f1, f2, gr0, gr1, g2, g3, gr2, gr3, sgy * mun, normal_force,
-                          a, b, rho, f11, f22, f23, xi_x, xi_y, phi, mu)
+        _law_input_slopes(jac, (f0, f1, f2), (gr0, gr1, g2, g3, gr2, gr3, sgy * mun),
+                          (normal_force, a, b, rho, f11, f22, f23, xi_x, xi_y, phi, mu))
     return f0, f1, f2
 
 
